@@ -67,6 +67,8 @@ def track(scenario: Path, out: Path, step: float, plot_path: Path | None) -> Non
         _fail(str(exc))
     if not step > 0:
         _fail(f"--step: must be > 0 m, got {step}")
+    if sc.track is None:
+        _fail(f"{scenario}: model {sc.model} has no route to export (it runs over road:)")
     guideway = Guideway.from_scenario(sc)
     columns = export.sample(guideway, step)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -86,7 +88,8 @@ def track(scenario: Path, out: Path, step: float, plot_path: Path | None) -> Non
 @click.option("--controller", default=None, help="Override the scenario's controller by name.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @click.option("--region", default=None,
-              help="Metrics over straight, transition, circular, or S_START,S_END [m].")
+              help="Metrics over straight, transition, circular, or S_START,S_END [m]; "
+                   "quarter car: random, ramp, bump or T_START,T_END [s].")
 def run(scenario: Path, out: Path | None, duration: float | None, controller: str | None,
         quiet: bool, region: str | None) -> None:
     """Run a scenario and write summary.json (with its metrics)."""
@@ -99,10 +102,14 @@ def run(scenario: Path, out: Path | None, duration: float | None, controller: st
             sc = override(sc, {"controller.name": controller})
     except ScenarioError as exc:
         _fail(str(exc))
+    if region is not None:  # checked as the scenario's own metrics.region would be
+        try:
+            sc = override(sc, {"metrics.region": _region(region)})
+        except ScenarioError as exc:
+            _fail(f"--region: {exc}")
     if duration is not None and not duration > 0:
         _fail(f"--duration: must be > 0 s, got {duration}")
     out = out if out is not None else Path("runs") / sc.name
-    region = _region(region)
     show = not quiet and sys.stderr.isatty()
     if show:
         from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
@@ -122,9 +129,9 @@ def run(scenario: Path, out: Path | None, duration: float | None, controller: st
                 rtf = f"{t / (now - start[0]):.1f}x real time" if now > start[0] else ""
                 bar.update(task, completed=t, rtf=rtf)
 
-            result, summary = run_scenario(sc, out, duration, progress, region)
+            result, summary = run_scenario(sc, out, duration, progress)
     else:
-        result, summary = run_scenario(sc, out, duration, region=region)
+        result, summary = run_scenario(sc, out, duration)
     click.echo(f"{summary['status']}: {summary['simulated_time_s']:.2f} s simulated in "
                f"{summary['wall_time_s']:.1f} s ({summary['real_time_factor']:.1f}x real time); "
                f"wrote {out / 'summary.json'}")
@@ -190,18 +197,15 @@ def compare(scenario: Path, out: Path | None, with_modes: bool, duration: float 
         click.echo(f"wrote {out / 'modes.json'}")
 
 
-def _region(text: str | None):
-    """``--region``: a region name or ``S_START,S_END`` in metres."""
-    if text is None or text in ("straight", "transition", "circular"):
+def _region(text: str):
+    """``--region``: a region name, or ``START,END`` (m on a route, s on the quarter car)."""
+    if "," not in text:
         return text
     try:
         start, end = (float(v) for v in text.split(","))
     except ValueError:
-        _fail(f"--region: expected straight, transition, circular or S_START,S_END [m], "
-              f"got {text!r}")
-    if not start < end:
-        _fail(f"--region: S_START must be < S_END, got {text!r}")
-    return (start, end)
+        _fail(f"--region: expected a region name or START,END, got {text!r}")
+    return [start, end]
 
 
 def _floats(option: str, text: str) -> list[float]:

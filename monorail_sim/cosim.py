@@ -135,13 +135,11 @@ class CoSimulation:
     def _setup_control(self) -> None:
         """Controller plugin, the six MR dampers on their mounts, and the sensors."""
         sc = self.scenario
-        cls = registry.load(registry.CONTROLLERS, sc.controller.name)
-        try:
-            self.controller = cls.from_config(dict(sc.controller.params))
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"controller.params ({sc.controller.name}): {exc}") from None
-        self.dampers_attached = bool(cls.attached)
+        self.controller = registry.controller(sc.controller)
+        self.dampers_attached = bool(type(self.controller).attached)
         self.damper_params = load_damper_params(sc.dampers.params)
+        if sc.dampers.force_scale is not None:
+            self.damper_params = self.damper_params.with_scale(sc.dampers.force_scale)
         self.dampers = MRDamperSet(sc.dampers.model, self.damper_params, n=len(names.MR_DAMPERS),
                                    names=names.MR_DAMPERS)
         self.mounts = Mounts.build(self.model, names.MR_DAMPERS)

@@ -17,7 +17,8 @@ import numpy as np
 from controllers.base import Controller, Design
 from monorail_sim.dampers import MRDamperSet
 from monorail_sim.dampers import load_params as load_damper_params
-from monorail_sim.reduced.quarter_car import QuarterCar, QuarterCarSimulation, load_quarter_car
+from monorail_sim.reduced.quarter_car import (QuarterCar, QuarterCarSimulation, RoadProfile,
+                                              load_quarter_car)
 from monorail_sim.result import RunResult
 from monorail_sim.sensors import Sensors
 
@@ -132,6 +133,78 @@ def run_quarter_car(controller: Controller, road, *, design_params=None, plant_p
         channels[f"controller/{name}"] = ctrl[:, i]
         unit_map[f"controller/{name}"] = state_units.get(name, "-")
     return dataclasses.replace(result, channels=channels, units=unit_map)
+
+
+def scenario_road(scenario, params, duration: float | None = None):
+    """The road of a quarter-car scenario, sampled at its physics step.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        ``model: quarter_car``; its ``road``, ``speed``, ``physics_step`` and ``seed``.
+    params : QuarterCarParams
+        The scenario's parameter file (the Fig. 5.3 road's stage numbers).
+    duration : float, optional
+        Run time [s] to sample; default the scenario's.
+
+    Returns
+    -------
+    RoadProfile
+    """
+    from monorail_sim.reduced.quarter_car import iso8608_road, thesis_road
+    from monorail_sim.scenario.road import ISO_BAND
+    from monorail_sim.track.roughness import ISO8608
+
+    road, dt = scenario.road, scenario.physics_step
+    end = scenario.end_time if duration is None else float(duration)
+    if road.profile == "thesis_fig5_3":
+        profile = thesis_road(params, dt=dt, seed=scenario.seed, speed=scenario.speed)
+        n = int(round(end / dt)) + 1
+        if n < profile.time.size:
+            profile = RoadProfile(profile.time[:n], profile.height[:n], profile.rate[:n],
+                                  profile.stages)
+        return profile
+    level = road.level if road.class_ is None else ISO8608.from_class(road.class_).level
+    band = tuple(road.band) if road.band is not None else ISO_BAND
+    return iso8608_road(scenario.speed, end, dt, level, band, seed=scenario.seed)
+
+
+def run_quarter_car_scenario(scenario, duration: float | None = None):
+    """Run a ``model: quarter_car`` scenario.
+
+    The scenario's parameter file (``vehicle``) is the plant and the controller's design
+    alike; its damper (``dampers``) runs at ``dampers.force_scale``, 1 by default (the lab
+    damper of Table 2.1, as on the rig); the controller samples at ``sensors.rate`` with
+    ``sensors.noise``; the road is :func:`scenario_road`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated quarter-car scenario.
+    duration : float, optional
+        Run time [s]; default the scenario's.
+
+    Returns
+    -------
+    (RunResult, dict)
+        The run and the controller's own report (``Controller.summary()``).
+    """
+    from monorail_sim import registry
+    from monorail_sim.reduced.quarter_car import load_quarter_car
+
+    params = load_quarter_car(scenario.vehicle)
+    damper = load_damper_params(scenario.dampers.params)
+    damper = damper.with_scale(1.0 if scenario.dampers.force_scale is None
+                               else scenario.dampers.force_scale)
+    controller = registry.controller(scenario.controller)
+    road = scenario_road(scenario, params, duration)
+    result = run_quarter_car(controller, road, design_params=params,
+                             damper_model=scenario.dampers.model, design_damper=damper,
+                             sample_rate=scenario.sensors.rate, noise=scenario.sensors.noise,
+                             seed=scenario.seed)
+    meta = {**result.meta, "scenario": scenario.name, "seed": scenario.seed,
+            "road": scenario.road.profile, "stages": road.stages}
+    return dataclasses.replace(result, meta=meta), controller.summary()
 
 
 def _channels():

@@ -54,3 +54,28 @@ def register(group: str, name: str, cls: type) -> None:
 def unregister(group: str, name: str) -> None:
     """Remove a plugin registered with :func:`register`."""
     _registered.get(group, {}).pop(name, None)
+
+
+def controller(spec):
+    """A controller instance from a scenario's ``controller`` section.
+
+    Parameters
+    ----------
+    spec : monorail_sim.scenario.schema.Controller
+        ``name`` (an installed plugin) and ``params``.
+
+    Returns
+    -------
+    Controller
+        ``cls.from_config(params)``, not yet reset.
+
+    Raises
+    ------
+    ValueError
+        ``controller.params (<name>): ...`` when the plugin refuses its parameters.
+    """
+    cls = load(CONTROLLERS, spec.name)
+    try:
+        return cls.from_config(dict(spec.params))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"controller.params ({spec.name}): {exc}") from None

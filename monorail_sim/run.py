@@ -65,16 +65,26 @@ def scenario_metrics(scenario, result: RunResult, region=None) -> dict:
         region = scenario.metrics.region
     if isinstance(region, list):
         region = tuple(region)
-    guideway = Guideway.from_scenario(scenario) if scenario.model != "quarter_car" else None
     try:
-        return compute_metrics(result, guideway, region)
-    except ValueError as exc:  # e.g. a run stopped after a sample or two: say why
+        if scenario.model == "quarter_car":  # a road stage or a time window
+            if region is not None:
+                start, end = (scenario.road_stages()[region] if isinstance(region, str)
+                              else region)
+                result = result.window(start, end)
+            return compute_metrics(result)
+        return compute_metrics(result, Guideway.from_scenario(scenario), region)
+    except (KeyError, ValueError) as exc:  # e.g. a run stopped after a sample or two: say why
         return {"error": f"metrics not computed: {exc}"}
+
+
+def stage_metrics(scenario, result: RunResult) -> dict:
+    """Quarter car: the metrics of every stage of its road (Table 5.2-5.4), by stage name."""
+    return {stage: scenario_metrics(scenario, result, stage) for stage in scenario.road_stages()}
 
 
 def run_scenario(scenario, out: Path | None = None, duration: float | None = None,
                  progress=None, region=None) -> tuple[RunResult, dict]:
-    """Run one scenario on the full model and write ``summary.json`` to ``out``.
+    """Run one scenario (full, reduced or quarter-car model) and write ``summary.json``.
 
     Parameters
     ----------
@@ -94,7 +104,8 @@ def run_scenario(scenario, out: Path | None = None, duration: float | None = Non
     -------
     (RunResult, dict)
         The time series and the summary. A diverged run returns what it computed, with
-        ``status: diverged`` and the error message in the summary.
+        ``status: diverged`` and the error message in the summary. A quarter-car summary
+        adds ``stage_metrics``: the metrics of each stage of its road.
     """
     wall = time.perf_counter()
     if out is not None:  # a run that dies leaves this behind: status running
@@ -133,10 +144,18 @@ def run_scenario(scenario, out: Path | None = None, duration: float | None = Non
                          params_text=_params_text(scenario), mcap=scenario.outputs.mcap,
                          rerun=scenario.outputs.rerun)
     else:
-        raise ValueError(
-            f"{getattr(scenario, 'source_path', '') or scenario.name}: model: quarter_car runs "
-            "from the Python API (monorail_sim.reduced.QuarterCarSimulation with "
-            "iso8608_road or thesis_road); a scenario does not describe its road yet")
+        from monorail_sim.quarter_loop import run_quarter_car_scenario
+
+        setup = 0.0
+        result, controller_report = run_quarter_car_scenario(scenario, duration)
+        sim_time = float(result.time[-1]) if result.time.size else 0.0
+        if out is not None and (scenario.outputs.mcap or scenario.outputs.rerun):
+            from monorail_sim.record import write_result
+
+            write_result(result, out, guideway=None,
+                         scenario_text=getattr(scenario, "source_text", "") or "",
+                         params_text=_params_text(scenario), mcap=scenario.outputs.mcap,
+                         rerun=scenario.outputs.rerun)
     wall = time.perf_counter() - wall
     run_wall = result.meta.get("wall_time", wall)
     metrics = scenario_metrics(scenario, result, region)
@@ -154,6 +173,7 @@ def run_scenario(scenario, out: Path | None = None, duration: float | None = Non
         "setup_and_settle_s": setup,
         "real_time_factor": sim_time / run_wall if run_wall > 0 else None,
         "metrics": metrics,
+        **({"stage_metrics": stage_metrics(scenario, result)} if scenario.road else {}),
         "controller_report": controller_report,
         "figures": summarise(result),
         "versions": {"monorail_sim": __version__, "python": platform.python_version(),

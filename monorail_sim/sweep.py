@@ -378,6 +378,8 @@ def _text(value: Any) -> str:
         return str(int(value))
     if isinstance(value, (int, float, str)):
         return str(value) if not isinstance(value, float) else repr(value)
+    if isinstance(value, Mapping):  # {name: constant, params: {voltage: 1.5}}
+        return "+".join(f"{k}-{_text(v)}" for k, v in value.items())  # name-constant+params-...
     return json.dumps(value, sort_keys=True, separators=(",", ":"))
 
 
@@ -388,8 +390,9 @@ def run_name(values: Mapping[str, Any]) -> str:
     ``track.segments.2.radius=100__controller.name=blf``: ``path=value`` pairs in the
     run's order joined by ``__``, list indices written ``.i``. Where a character outside
     ``A-Z a-z 0-9 . _ + -`` had to be replaced (by ``_``), or the name is longer than
-    120 characters, it is cut and ends in ``~`` and 8 hex digits of the SHA-256 of the
-    values, so that distinct values never share a folder.
+    120 characters, or a value is a mapping (written ``key-value`` joined by ``+``:
+    ``controller=name-constant+params-voltage-1.5~...``), it is cut and ends in ``~`` and 8
+    hex digits of the SHA-256 of the values, so that distinct values never share a folder.
 
     Parameters
     ----------
@@ -401,7 +404,9 @@ def run_name(values: Mapping[str, Any]) -> str:
         label = re.sub(r"\[(\d+)\]", r".\1", key)
         text = _text(value)
         safe = _UNSAFE.sub("_", text)
-        lossy |= safe != text or _UNSAFE.search(label) is not None
+        # a mapping's text is not one-to-one (its keys and values may hold "-" or "+")
+        lossy |= (safe != text or _UNSAFE.search(label) is not None
+                  or isinstance(value, Mapping))
         parts.append(f"{_UNSAFE.sub('_', label)}={safe}")
     name = "__".join(parts)
     if lossy or len(name) > MAX_NAME:

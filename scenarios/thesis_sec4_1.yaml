@@ -6,8 +6,8 @@
 # runs on R 150 m: 10 m/s with 6.8 % cant (Sec. 2.4 and 4.2.1), which is the standard cant of
 # eq. 2.18 at 36 km/h. The 50 m clothoid exceeds the eq. 2.15 minimum (22.2 m at 36 km/h).
 # Right-hand is assumed (not stated). The thesis compares H-infinity and QLF control with the
-# uncontrolled and passive cases; those controllers are not installed yet, so this file runs
-# the passive case (switch controller.name to compare).
+# uncontrolled and passive cases; this file runs the passive case, and
+# scenarios/sweeps/thesis_table_4_1.yaml runs all four (Table 4.1, 4.2).
 name: thesis_sec4_1
 description: >-
   Thesis Sec. 4.1 route: 50 m straight, 50 m clothoid, 206 m circle R 150 m, 10 m/s,

@@ -8,6 +8,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
+# the scenarios with a route (not model: quarter_car, which runs over a road)
+ROUTE_SCENARIOS = [p for p in SCENARIOS if "model: quarter_car" not in p.read_text()]
 
 
 @pytest.fixture

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from conftest import SCENARIOS
+from conftest import ROUTE_SCENARIOS, SCENARIOS
 from monorail_sim.cli import main
 from monorail_sim.scenario import load
 from monorail_sim.track.guideway import Guideway
@@ -44,7 +44,15 @@ def test_validate_missing_file_fails(tmp_path):
     assert "nope.yaml" in result.output
 
 
-@pytest.mark.parametrize("scenario", SCENARIOS, ids=lambda p: p.stem)
+def test_track_export_of_a_quarter_car_scenario_says_it_has_no_route(tmp_path):
+    scenario = next(p for p in SCENARIOS if p not in ROUTE_SCENARIOS)
+    result = CliRunner().invoke(main, ["track", str(scenario), "--out", str(tmp_path / "t.csv")])
+    assert result.exit_code == 1
+    assert str(scenario) in result.output and "no route" in result.output
+    assert not (tmp_path / "t.csv").exists()
+
+
+@pytest.mark.parametrize("scenario", ROUTE_SCENARIOS, ids=lambda p: p.stem)
 def test_track_export_every_scenario(tmp_path, scenario):
     out = tmp_path / "track.csv"
     result = CliRunner().invoke(main, ["track", str(scenario), "--out", str(out)])
@@ -208,3 +216,4 @@ def test_sweep_command_runs_a_small_grid(tmp_path):
     assert sorted(table["controller.name"]) == ["passive", "uncontrolled"]
     assert set(table["status"]) == {"complete"}
     assert (out / "results.parquet").is_file()
+

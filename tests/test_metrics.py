@@ -295,6 +295,7 @@ def _quarter_car(amp_force=500.0, amp_travel=0.005, power=2.0):
     fs = 250.0
     t = np.arange(int(8 * fs)) / fs  # 8 s, whole periods of 1 and 2 Hz
     return _run(t, {"sprung/acceleration": 0.5 * np.sin(2 * np.pi * 2.0 * t),
+                    "unsprung/acceleration": 3.0 * np.cos(2 * np.pi * 2.0 * t),
                     "suspension/travel": amp_travel * np.sin(2 * np.pi * 1.0 * t + 0.3),
                     "tire/dynamic_force": amp_force * np.sin(2 * np.pi * 2.0 * t),
                     "damper/quarter_car/power": power},
@@ -315,6 +316,9 @@ def test_quarter_car_dlc_nsd_and_energy():
         ptp / 0.01)
     assert m["damper_energy_j"] == {"quarter_car": pytest.approx(2.0 * r.time[-1])}
     assert m["body_vertical_accel_rms"] == pytest.approx(0.5 / math.sqrt(2), rel=1e-9)
+    assert m["unsprung_vertical_accel_rms"] == pytest.approx(3.0 / math.sqrt(2), rel=1e-9)
+    assert m["unsprung_vertical_accel_ptp"] == pytest.approx(np.ptp(r["unsprung/acceleration"]))
+    assert m["unsprung_vertical_accel_ptp"] == pytest.approx(6.0, rel=1e-3)
     assert "comfort_vertical_wk" in m
     # what the quarter car has not, it does not get
     for name in ("stab_tire_min_deflection", "body_lateral_accel_rms", "comfort_lateral_wd",

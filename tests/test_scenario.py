@@ -395,6 +395,9 @@ def test_every_shipped_scenario_loads(path):
     assert isinstance(s, Scenario) and s.name == path.stem
     assert s.source_text.startswith("# Thesis")
     assert math.isfinite(s.end_time) and s.end_time > 0
+    if s.model == "quarter_car":  # a road, no route
+        assert s.track is None and s.road is not None
+        return
     from monorail_sim.track.alignment import Alignment
 
     assert Alignment.from_segments(s.track.segments).length == pytest.approx(
@@ -404,7 +407,8 @@ def test_every_shipped_scenario_loads(path):
 def test_shipped_scenarios_are_the_thesis_cases():
     assert [p.stem for p in SCENARIOS] == [
         "thesis_fig2_9", "thesis_sec2_4_validation", "thesis_sec4_1",
-        "thesis_sec4_2_1_roughness", "thesis_sec6_1_r060_passive", "thesis_sec6_1_r100_passive",
+        "thesis_sec4_2_1_roughness", "thesis_sec5_1_rig_road_blf",
+        "thesis_sec5_4_iso_c_20ms_blf", "thesis_sec6_1_r060_passive", "thesis_sec6_1_r100_passive",
         "thesis_sec6_1_r200_blf", "thesis_sec6_1_r200_passive", "thesis_sec6_1_r300_passive",
         "thesis_sec6_2_wind_0ms", "thesis_sec6_2_wind_1ms", "thesis_sec6_2_wind_3ms",
         "thesis_sec6_2_wind_5ms"]

@@ -22,10 +22,12 @@ def _scenario(path, **changes):
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
 def test_every_scenario_starts(path, tmp_path):
-    sc = _scenario(path, settle=0.2)
+    quarter_car = "model: quarter_car" in path.read_text()  # starts at rest: no settling
+    sc = _scenario(path, **({} if quarter_car else {"settle": 0.2}))
     result, summary = run_scenario(sc, tmp_path / "run", duration=0.3)
     assert summary["status"] == "complete", summary["message"]
-    assert np.all(np.isfinite(result["car_body/lateral"]))
+    body = "sprung/displacement" if sc.model == "quarter_car" else "car_body/lateral"
+    assert np.all(np.isfinite(result[body]))
 
 
 @pytest.mark.slow

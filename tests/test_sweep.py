@@ -201,7 +201,8 @@ def test_flatten_metrics():
 
 
 EXPECTED_RUNS = {"thesis_table_6_1": 16, "thesis_fig_6_12": 16, "thesis_table_2_5": 20,
-                 "thesis_table_4_1": 4}
+                 "thesis_table_4_1": 4, "thesis_quarter_car": 4, "thesis_sec5_4": 48,
+                 "thesis_table_4_3": 4}
 
 
 @pytest.mark.parametrize("path", SWEEPS, ids=[p.stem for p in SWEEPS])
@@ -395,7 +396,8 @@ def test_sweep_on_an_existing_scheduler(tmp_path, base):
         with Client(address) as client:
             client.wait_for_workers(1, timeout=60)
         text = ("base: base.yaml\nset: {outputs.mcap: true, outputs.rerun: true}\n"
-                "runs:\n  - {controller.name: constant}\n  - {model: quarter_car}\n")
+                "runs:\n  - {controller.name: constant}\n"
+                "  - {controller: {name: constant, params: {voltage: -1.0}}}\n")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             sweep = load_sweep(_sweep(tmp_path, text))
@@ -405,7 +407,7 @@ def test_sweep_on_an_existing_scheduler(tmp_path, base):
         assert ok["status"] == "complete"
         assert {"summary.json", "run.mcap", "run.rrd", "sweep_run.json"} <= {
             p.name for p in (out / ok["run"]).iterdir()}
-        assert bad["status"] == "failed" and "quarter_car" in bad["message"]
+        assert bad["status"] == "failed" and "voltage" in bad["message"]
         assert bad["message"].startswith("ValueError")
         assert json.loads((out / bad["run"] / "summary.json").read_text())["status"] == "failed"
         assert table.attrs["failed"] == 1

@@ -75,6 +75,10 @@ def quarter_car_metrics(result, mask, *, params=None, travel_limit=None) -> dict
         out["body_vertical_accel_ptp"] = f(stats.ptp(acc, mask))
         weighted = iso2631.weight(acc, stats.uniform_rate(result.time), "Wk")
         out["comfort_vertical_wk"] = f(stats.rms(weighted, mask))
+    if "unsprung/acceleration" in result:
+        acc = result["unsprung/acceleration"]
+        out["unsprung_vertical_accel_rms"] = f(stats.rms(acc, mask))
+        out["unsprung_vertical_accel_ptp"] = f(stats.ptp(acc, mask))
     if "suspension/travel" in result:
         limit = limit_for(travel_limit, DAMPER, TRAVEL_LIMIT)
         travel = stats.ptp(result["suspension/travel"], mask)

@@ -37,6 +37,10 @@ METRICS = (
     Metric("body_roll_accel_ptp", "rad/s^2", "", "F, R", "Peak to peak of the same signal"),
     Metric("body_yaw_accel_rms", "rad/s^2", "", "F", f"RMS of {_Y}"),
     Metric("body_yaw_accel_ptp", "rad/s^2", "", "F", "Peak to peak of the same signal"),
+    Metric("unsprung_vertical_accel_rms", "m/s^2", "", "Q",
+           "RMS of `unsprung/acceleration`, the wheel's vertical acceleration (Table 5.2, 5.3 "
+           "RMS x3'')"),
+    Metric("unsprung_vertical_accel_ptp", "m/s^2", "", "Q", "Peak to peak of the same signal"),
     Metric("comfort_vertical_wk", "m/s^2", "", "F, Q",
            "ISO 2631-1 frequency-weighted RMS (eq. 4.12, Table 4.2, Fig. 5.11): W_k of the "
            "vertical acceleration above; the whole run is filtered, then the region's "

@@ -66,8 +66,8 @@ def write_result(result, folder, *, guideway, scenario_text: str = "", params_te
         Channels, meta, status and, if present, ``result.poses``.
     folder : path-like
         Run folder (created).
-    guideway : Guideway
-        The run's route.
+    guideway : Guideway or None
+        The run's route; None for the quarter car (no 3-D scene).
     block : float
         Block length [s].
     numeric_encoding : str

@@ -67,8 +67,9 @@ class McapRecorder:
         Numeric channels in the column order of ``write_samples`` rows, and their units.
     body_names : list of str
         Bodies in the order of ``write_poses`` arrays.
-    guideway : Guideway
-        Route and roughness; the beam is drawn from its alignment.
+    guideway : Guideway or None
+        Route and roughness; the beam is drawn from its alignment. None (the quarter
+        car): no 3-D scene.
     scenario_text, params_text : str
         The scenario file and the vehicle parameter file, verbatim.
     versions : dict, optional
@@ -104,17 +105,20 @@ class McapRecorder:
                                     foxglove_scene.file_descriptor_set(FrameTransforms))
             self._tf = f.register_channel(TF_TOPIC, "protobuf", sid,
                                           {"bodies": json.dumps(self.body_names)})
-        sid = f.register_schema(SceneUpdate.DESCRIPTOR.full_name, "protobuf",
-                                foxglove_scene.file_descriptor_set(SceneUpdate))
-        scene_channel = f.register_channel(SCENE_TOPIC, "protobuf", sid)
+        if guideway is not None:  # the quarter car has no guideway and no 3-D scene
+            sid = f.register_schema(SceneUpdate.DESCRIPTOR.full_name, "protobuf",
+                                    foxglove_scene.file_descriptor_set(SceneUpdate))
+            scene_channel = f.register_channel(SCENE_TOPIC, "protobuf", sid)
         f.add_metadata(RUN_METADATA, {
             "scenario": scenario_text or "", "params": params_text or "",
             "versions": json.dumps(versions), "seed": json.dumps(meta.get("seed")),
             "meta": json.dumps(meta, default=str), "bodies": json.dumps(self.body_names),
             "channels": json.dumps(self.channel_names), "units": json.dumps(units)})
-        shapes = scene.vehicle_shapes(scene.load_vehicle_params(params_text))
-        update = foxglove_scene.scene_update(guideway, shapes, self.body_names).SerializeToString()
-        f.add_block(message_record(scene_channel, 0, update), [scene_channel], [0], [0])
+        if guideway is not None:
+            shapes = scene.vehicle_shapes(scene.load_vehicle_params(params_text))
+            update = foxglove_scene.scene_update(guideway, shapes,
+                                                 self.body_names).SerializeToString()
+            f.add_block(message_record(scene_channel, 0, update), [scene_channel], [0], [0])
         f.flush()
         # the messages of one sample row: one record per topic, back to back
         self._row_dtype = np.dtype([(f"r{j}", [("h", HEADER_DTYPE), ("p", c.dtype)])

@@ -50,7 +50,10 @@ SEND_EVERY = 2.0
 SERIES = ("car_body/lateral", "car_body/vertical", "car_body/roll", "car_body/pitch",
           "car_body/yaw", "bogie_*/lateral", "bogie_*/vertical", "bogie_*/roll",
           "bogie_*/yaw", "car_body/accel_*/*", "damper/*/voltage", "damper/*/force",
-          "controller/*", "speed", "traction_force", "tire/*/normal_force")
+          "controller/*", "speed", "traction_force", "tire/*/normal_force",
+          # the quarter car (chapter 5)
+          "sprung/*", "unsprung/*", "suspension/*", "tire/deflection", "tire/dynamic_force",
+          "road/profile", "damper/*/stroke", "damper/*/power")
 # presentation: arrow length per newton, 1 m per 50 kN [m/N]
 ARROW_SCALE = 1.0 / 50e3
 # presentation: arrow shaft radius and lost-contact marker radius [m]
@@ -130,8 +133,9 @@ class RerunRecorder:
         Numeric channels in the column order of ``write_samples`` rows, and their units.
     body_names : list of str
         Bodies in the order of ``write_poses`` arrays.
-    guideway : Guideway
-        Route; the beam mesh is drawn from its alignment.
+    guideway : Guideway or None
+        Route; the beam mesh is drawn from its alignment. None (the quarter car): no
+        3-D scene.
     scenario_text, params_text : str
         The scenario and vehicle parameter files, verbatim (shown as documents; the
         parameters also size the drawn vehicle).
@@ -179,7 +183,10 @@ class RerunRecorder:
         self._pending = {"series": [], "forces": [], "poses": []}
         self._pending_t0 = None
         self._force_pick = _Decimator(force_rate)
-        self._shapes = scene.vehicle_shapes(scene.load_vehicle_params(params_text))
+        # the quarter car (no guideway) has no 3-D scene: nothing to draw
+        self._shapes = (scene.vehicle_shapes(scene.load_vehicle_params(params_text))
+                        if guideway is not None else scene.VehicleShapes())
+        self._scene = guideway is not None
         self._forces = self._force_columns()
         self._last_path_point = None
         self._lost: dict[str, bool] = {}
@@ -199,17 +206,17 @@ class RerunRecorder:
     # -- static content ---------------------------------------------------------------
     def _log_static(self, meta, guideway, scenario_text, params_text, versions) -> None:
         rec, sh = self.rec, self._shapes
-        v, n, tri = scene.beam_mesh(guideway.alignment, sh.beam_width, sh.beam_depth)
-        rec.log("world/guideway/beam", rr.Mesh3D(vertex_positions=v, vertex_normals=n,
-                                                 triangle_indices=tri,
-                                                 albedo_factor=_rgba(scene.COLOURS["beam"])),
-                static=True)
-        line = scene.centreline(guideway.alignment) + [0.0, 0.0, 0.005]
-        rec.log("world/guideway/centreline",
-                rr.LineStrips3D([line], colors=[_rgba(scene.COLOURS["centreline"])], radii=0.02),
-                static=True)
-        rec.log(f"{self._root}/path", rr.LineStrips3D.from_fields(
-            colors=[_rgba(scene.COLOURS["path"])], radii=[0.05]), static=True)
+        if self._scene:
+            v, n, tri = scene.beam_mesh(guideway.alignment, sh.beam_width, sh.beam_depth)
+            rec.log("world/guideway/beam",
+                    rr.Mesh3D(vertex_positions=v, vertex_normals=n, triangle_indices=tri,
+                              albedo_factor=_rgba(scene.COLOURS["beam"])), static=True)
+            line = scene.centreline(guideway.alignment) + [0.0, 0.0, 0.005]
+            rec.log("world/guideway/centreline",
+                    rr.LineStrips3D([line], colors=[_rgba(scene.COLOURS["centreline"])],
+                                    radii=0.02), static=True)
+            rec.log(f"{self._root}/path", rr.LineStrips3D.from_fields(
+                colors=[_rgba(scene.COLOURS["path"])], radii=[0.05]), static=True)
         bodies = set(self.body_names)
         tracked = {w for f in self._forces.values() for w in f[5]}
         for body in self.body_names:

@@ -204,8 +204,16 @@ def _smoothstep(u):
     return u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u)
 
 
+def stage_times(params: QuarterCarParams) -> dict[str, tuple[float, float]]:
+    """Stage name -> (t_start, t_end) [s] of the Fig. 5.3 road of ``params``."""
+    r = params.road
+    t_r = r["random_duration"]
+    t_a = t_r + r["ramp_duration"]
+    return {"random": (0.0, t_r), "ramp": (t_r, t_a), "bump": (t_a, t_a + r["bump_duration"])}
+
+
 def thesis_road(params: QuarterCarParams | None = None, dt: float | None = None,
-                seed: int = 0) -> RoadProfile:
+                seed: int = 0, speed: float | None = None) -> RoadProfile:
     """The road of thesis Fig. 5.3: random, steep ramp, bump.
 
     Parameters
@@ -216,6 +224,8 @@ def thesis_road(params: QuarterCarParams | None = None, dt: float | None = None,
         Sample period [s]; ``params.sample_time`` by default.
     seed : int
         Random-phase seed of the ISO stage.
+    speed : float, optional
+        Speed of the random stage [m/s]; ``params.road["speed"]`` by default.
 
     Returns
     -------
@@ -224,10 +234,10 @@ def thesis_road(params: QuarterCarParams | None = None, dt: float | None = None,
     """
     p = load_quarter_car() if params is None else params
     r, dt = p.road, p.sample_time if dt is None else dt
-    t_r = r["random_duration"]
-    t_a = t_r + r["ramp_duration"]
-    t_end = t_a + r["bump_duration"]
-    rnd = iso8608_road(r["speed"], t_end, dt, r["iso_level"], (r["band_low"], r["band_high"]),
+    speed = r["speed"] if speed is None else speed
+    stages = stage_times(p)
+    t_r, t_a, t_end = stages["random"][1], stages["ramp"][1], stages["bump"][1]
+    rnd = iso8608_road(speed, t_end, dt, r["iso_level"], (r["band_low"], r["band_high"]),
                        seed)
     t = rnd.time
     z = np.where(t < t_r, rnd.height, 0.0)
@@ -244,8 +254,7 @@ def thesis_road(params: QuarterCarParams | None = None, dt: float | None = None,
     z = z + np.where(inside, 0.5 * r["bump_height"] * (1.0 - np.cos(2 * np.pi * u)), 0.0)
     zd = zd + np.where(inside, np.pi * r["bump_height"] / r["bump_time"]
                        * np.sin(2 * np.pi * u), 0.0)
-    return RoadProfile(t, z, zd, {"random": (0.0, t_r), "ramp": (t_r, t_a),
-                                  "bump": (t_a, float(t[-1]))})
+    return RoadProfile(t, z, zd, stages)
 
 
 class QuarterCar:

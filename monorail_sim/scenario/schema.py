@@ -18,6 +18,7 @@ from pydantic import PrivateAttr, ValidationInfo, field_validator, model_validat
 from monorail_sim import registry
 from monorail_sim.scenario.base import StrictModel, check_finite, quantity, rule_error
 from monorail_sim.scenario.errors import ScenarioWarning, format_path
+from monorail_sim.scenario.road import STAGES, Road
 from monorail_sim.scenario.roughness import RoughnessSpec
 from monorail_sim.scenario.track import Track, geometry_findings
 
@@ -25,6 +26,9 @@ from monorail_sim.scenario.track import Track, geometry_findings
 SHIPPED_VEHICLE = Path(str(resources.files("monorail_sim").joinpath("params", "vehicle.yaml")))
 # The MR damper parameter file shipped with the package (monorail_sim/params/mr_damper.yaml).
 SHIPPED_DAMPER = Path(str(resources.files("monorail_sim").joinpath("params", "mr_damper.yaml")))
+# The quarter-car rig's parameter file (monorail_sim/params/quarter_car.yaml, Table 5.1).
+SHIPPED_QUARTER_CAR = Path(str(resources.files("monorail_sim").joinpath("params",
+                                                                         "quarter_car.yaml")))
 REGIONS = ("straight", "transition", "circular")
 # Relative tolerance on "whole multiple" of the physics step (float round-off of 1/rate).
 _MULTIPLE_RTOL = 1e-9
@@ -155,6 +159,10 @@ class Dampers(StrictModel):
         "Damper parameter file, relative to the scenario file; default: the shipped"
         " monorail_sim/params/mr_damper.yaml (scaled mid-size damper, V_max 2 V).",
         "", SHIPPED_DAMPER, strict=False)
+    force_scale: float | None = quantity(
+        "Force scale of the damper, overriding the parameter file's force_scale; default: the"
+        " file's (10, the monorail's damper) on the vehicle, 1 (the lab damper of Table 2.1"
+        " as on the rig) on the quarter car.", "-", None, gt=0)
 
     @field_validator("params")
     @classmethod
@@ -200,7 +208,8 @@ class Metrics(StrictModel):
 
     region: Any = quantity(
         "straight, transition or circular (every segment of that type), or [s_start, s_end]"
-        " in m; default: the whole route.",
+        " in m; default: the whole route. Quarter car: a road stage (random, ramp, bump) or"
+        " [t_start, t_end] in s.",
         "m",
         None,
         label="straight | transition | circular | [s_start, s_end]",
@@ -209,18 +218,19 @@ class Metrics(StrictModel):
     @field_validator("region", mode="plain")
     @classmethod
     def _region(cls, value: Any) -> Any:
-        if value is None or value in REGIONS:
+        if value is None or value in REGIONS + STAGES:
             return value
         numbers = isinstance(value, list) and len(value) == 2 and all(
             isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
         )
         if not numbers:
             raise rule_error(
-                f"must be one of: {', '.join(REGIONS)}, or [s_start, s_end] in m; got {value!r}"
+                f"must be one of: {', '.join(REGIONS)}, or [s_start, s_end] in m (quarter car:"
+                f" {', '.join(STAGES)} or [t_start, t_end] in s); got {value!r}"
             )
         start, end = (float(v) for v in value)
         if not (math.isfinite(start) and math.isfinite(end)) or not 0 <= start < end:
-            raise rule_error(f"must be [s_start, s_end] with 0 <= s_start < s_end m, got {value!r}")
+            raise rule_error(f"must be [start, end] with 0 <= start < end, got {value!r}")
         return [start, end]
 
 
@@ -231,7 +241,8 @@ class Scenario(StrictModel):
     description: str = quantity("Free text describing the scenario.", "", "")
     vehicle: Path = quantity(
         "Vehicle parameter file, relative to the scenario file; default: the shipped"
-        " monorail_sim/params/vehicle.yaml.",
+        " monorail_sim/params/vehicle.yaml (quarter car: monorail_sim/params/quarter_car.yaml,"
+        " Table 5.1).",
         "",
         SHIPPED_VEHICLE,
         strict=False,
@@ -242,8 +253,10 @@ class Scenario(StrictModel):
         "",
         "full",
     )
-    speed: float = quantity("Vehicle speed along the track, held constant.", "m/s", gt=0)
-    track: Track = quantity("The route.", "")
+    speed: float = quantity("Vehicle speed along the track (quarter car: over the road), held"
+                            " constant.", "m/s", gt=0)
+    track: Track | None = quantity("The route; required except on the quarter car.", "", None)
+    road: Road | None = quantity("The road under the quarter car; quarter car only.", "", None)
     roughness: RoughnessSpec | None = quantity(
         "Guideway roughness per tire group; default: smooth surfaces.", "", None
     )
@@ -286,13 +299,38 @@ class Scenario(StrictModel):
 
     @property
     def route_length(self) -> float:
-        """Total length of the route [m]."""
+        """Total length of the route [m] (quarter car: the road's length at ``speed``)."""
+        if self.track is None:
+            return self.end_time * self.speed
         return self.track.length
 
     @property
     def end_time(self) -> float:
-        """Recorded run time [s]: ``duration``, or the route's end at ``speed``."""
-        return self.route_length / self.speed if self.duration == "to_end" else self.duration
+        """Recorded run time [s]: ``duration``, or the route's end at ``speed`` (quarter car on
+        the Fig. 5.3 road: the end of its last stage)."""
+        if self.duration != "to_end":
+            return self.duration
+        if self.track is None:
+            return self.road_stages()["bump"][1]
+        return self.route_length / self.speed
+
+    def road_stages(self) -> dict[str, tuple[float, float]]:
+        """Quarter car: stage name -> (t_start, t_end) [s] of the road (one ``random`` stage
+        on an ISO 8608 road)."""
+        if self.road is None:
+            raise ValueError("road_stages: not a quarter-car scenario")
+        if self.road.profile == "iso8608":
+            return {"random": (0.0, float(self.duration))}
+        from monorail_sim.reduced.quarter_car import load_quarter_car, stage_times
+
+        return stage_times(load_quarter_car(self.vehicle))
+
+    @model_validator(mode="before")
+    @classmethod
+    def _quarter_car_parameters(cls, data: Any) -> Any:
+        if isinstance(data, dict) and data.get("model") == "quarter_car" and "vehicle" not in data:
+            return {**data, "vehicle": SHIPPED_QUARTER_CAR}
+        return data
 
     @field_validator("vehicle")
     @classmethod
@@ -318,6 +356,13 @@ class Scenario(StrictModel):
 
     @model_validator(mode="after")
     def _consistent(self, info: ValidationInfo) -> Scenario:
+        if self.model == "quarter_car":
+            self._check_quarter_car()
+        elif self.track is None:
+            raise rule_error(f"required for model {self.model}", ("track",))
+        elif self.road is not None:
+            raise rule_error("quarter car only (model: quarter_car); the vehicle runs on track",
+                             ("road",))
         for section, name in (("sensors", "rate"), ("outputs", "pose_rate")):
             rate = getattr(getattr(self, section), name)
             # point at the rate if the file gives it, else at physics_step if given
@@ -332,7 +377,7 @@ class Scenario(StrictModel):
                     f" whole multiple of physics_step {self.physics_step:g} s",
                     at,
                 )
-        if self.duration != "to_end":
+        if self.duration != "to_end" and self.track is not None:
             run = self.duration * self.speed
             if run > self.route_length * (1 + 1e-9):
                 raise rule_error(
@@ -341,11 +386,42 @@ class Scenario(StrictModel):
                     ("duration",),
                 )
         self._check_metrics()
-        self._check_rules(info)
+        if self.track is not None:
+            self._check_rules(info)
         return self
 
-    def _check_metrics(self) -> None:
+    def _check_quarter_car(self) -> None:
+        """The quarter car runs on a road: no route, tires, wind or preload to set."""
+        if self.road is None:
+            raise rule_error("required for model quarter_car", ("road",))
+        for name in ("track", "roughness", "wind", "tires", "preload", "settle"):
+            if name in self.model_fields_set:
+                raise rule_error("not used by model quarter_car (it runs over road:)", (name,))
+        if self.road.profile == "iso8608" and self.duration == "to_end":
+            raise rule_error("an iso8608 road has no end: give the run time in s", ("duration",))
         region = self.metrics.region
+        if isinstance(region, str) and region not in self.road.stages:
+            raise rule_error(f"must be a stage of the {self.road.profile} road "
+                             f"({', '.join(self.road.stages)}) or [t_start, t_end] in s,"
+                             f" got {region!r}", ("metrics", "region"))
+        end = self.end_time
+        if self.road.profile == "thesis_fig5_3" and self.duration != "to_end":
+            road_end = self.road_stages()["bump"][1]
+            if self.duration > road_end * (1 + 1e-9):
+                raise rule_error(f"{self.duration:g} s runs past the end of the Fig. 5.3 road"
+                                 f" at {road_end:g} s", ("duration",))
+        if isinstance(region, list) and region[1] > end * (1 + 1e-9):
+            raise rule_error(f"t_end must be <= the run time {end:g} s, got {region[1]:g}",
+                             ("metrics", "region", 1))
+
+    def _check_metrics(self) -> None:
+        if self.track is None:
+            return
+        region = self.metrics.region
+        if region in STAGES:
+            raise rule_error(f"{region!r} is a quarter-car road stage; on a route use one of "
+                             f"{', '.join(REGIONS)} or [s_start, s_end] in m",
+                             ("metrics", "region"))
         if isinstance(region, str) and all(s.type != region for s in self.track.segments):
             raise rule_error(f"no {region} segment in track.segments", ("metrics", "region"))
         if isinstance(region, list) and region[1] > self.route_length * (1 + 1e-9):
