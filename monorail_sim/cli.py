@@ -146,12 +146,27 @@ def run(scenario: Path, out: Path | None, duration: float | None, controller: st
 @click.option("--seconds", type=float, default=10.0, show_default=True,
               help="Simulated time per repeat [s] (full model).")
 @click.option("--repeats", type=int, default=3, show_default=True)
-def bench(scenario: Path | None, model: str, seconds: float, repeats: int) -> None:
-    """Time the co-simulation (or the reduced model); print JSON."""
+@click.option("--sweep", "sweep_file", type=click.Path(path_type=Path), default=None,
+              help="Instead: time this sweep on --workers processes and on one "
+                   "(scenarios/sweeps/thesis_table_6_1.yaml for the README's figure).")
+@click.option("--workers", type=int, default=None, help="Workers of --sweep (default: cores).")
+def bench(scenario: Path | None, model: str, seconds: float, repeats: int,
+          sweep_file: Path | None, workers: int | None) -> None:
+    """Time the co-simulation (or the reduced model, or a sweep); print JSON."""
     import json
 
     from monorail_sim.bench import bench as run_bench
     from monorail_sim.scenario import ScenarioError
+
+    if sweep_file is not None:
+        from monorail_sim.bench import bench_sweep
+        from monorail_sim.sweep import SweepError
+
+        try:
+            click.echo(json.dumps(bench_sweep(sweep_file, workers=workers), indent=2))
+        except (SweepError, ValueError) as exc:
+            _fail(str(exc))
+        return
 
     default = "thesis_sec6_1_r200_passive.yaml" if model == "full" else "thesis_sec2_4_validation.yaml"
     path = scenario or Path(__file__).resolve().parents[1] / "scenarios" / default

@@ -217,3 +217,22 @@ def test_sweep_command_runs_a_small_grid(tmp_path):
     assert set(table["status"]) == {"complete"}
     assert (out / "results.parquet").is_file()
 
+
+def test_bench_sweep_times_the_sweep_parallel_and_serial(tmp_path):
+    import json
+
+    base = next(p for p in SCENARIOS if "sec2_4" in p.name)
+    sweep = tmp_path / "tiny.yaml"
+    sweep.write_text(f"base: {base}\nduration: 0.2\n"
+                     "set: {settle: 0.2, outputs.mcap: false, outputs.rerun: false}\n"
+                     "grid:\n  seed: [1, 2]\n")
+    result = CliRunner().invoke(main, ["bench", "--sweep", str(sweep), "--workers", "2"])
+    assert result.exit_code == 0, result.output
+    figures = json.loads(result.output[result.output.index("{"):])
+    assert (figures["runs"], figures["workers"], figures["failed"]) == (2, 2, 0)
+    assert figures["speedup"] == pytest.approx(
+        figures["serial_wall_time_s"] / figures["wall_time_s"])
+    assert figures["parallel_efficiency"] == pytest.approx(figures["speedup"] / 2)
+    assert 0 < figures["run_wall_time_s"] < figures["serial_wall_time_s"]
+    bad = CliRunner().invoke(main, ["bench", "--sweep", str(tmp_path / "nope.yaml")])
+    assert bad.exit_code == 1 and "nope.yaml" in bad.output
