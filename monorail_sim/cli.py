@@ -319,6 +319,24 @@ def sweep(sweep_file: Path, out: Path | None, workers: int | None, scheduler: st
                + f"; wrote {folder / 'results.csv'} and {folder / 'results.parquet'}")
 
 
+@main.command()
+@click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--out", "out", type=click.Path(path_type=Path), default=Path("report"),
+              show_default=True, help="Folder for report.md, report.html and figures/.")
+def report(paths: tuple[Path, ...], out: Path) -> None:
+    """Turn runs and sweeps into tables and plots beside the thesis's (Markdown + HTML)."""
+    from monorail_sim.report import ReportError, build_report
+
+    try:
+        built = build_report(list(paths), out)
+    except ReportError as exc:
+        _fail(str(exc))
+    click.echo(f"{len(built.runs)} runs, {len(built.tables)} tables, {len(built.figures)} "
+               f"figures; wrote {built.markdown} and {built.html}")
+    if built.skipped:
+        click.echo(f"{len(built.skipped)} run(s) not used (listed in the report)", err=True)
+
+
 @main.command("controllers")
 def list_controllers() -> None:
     """List the installed controllers with their parameters and defaults."""

@@ -15,6 +15,7 @@ import numpy as np
 from monorail_sim import __version__
 from monorail_sim.cosim import CoSimulation, DivergenceError
 from monorail_sim.result import RunResult
+from monorail_sim.scenario import to_data
 
 # Channels summarised in summary.json (min, max, mean, rms) besides the per-tire figures.
 SUMMARY_CHANNELS = (
@@ -163,6 +164,7 @@ def run_scenario(scenario, out: Path | None = None, duration: float | None = Non
         "scenario": scenario.name,
         "scenario_file": str(getattr(scenario, "source_path", "") or ""),
         "scenario_text": getattr(scenario, "source_text", None),
+        "scenario_data": to_data(scenario),
         "model": scenario.model,
         "controller": scenario.controller.name,
         "seed": scenario.seed,

@@ -13,7 +13,7 @@ line and the field path, e.g. ``scenarios/r200.yaml:14 track.segments[2].radius:
 
 from monorail_sim.scenario.errors import ScenarioError, ScenarioWarning
 from monorail_sim.scenario.loader import load, loads
-from monorail_sim.scenario.override import override, parse_path
+from monorail_sim.scenario.override import from_data, override, parse_path, to_data
 from monorail_sim.scenario.reference import schema_reference
 from monorail_sim.scenario.roughness import RoughnessGroup, RoughnessSpec
 from monorail_sim.scenario.schema import (
@@ -50,9 +50,11 @@ __all__ = [
     "Track",
     "Transition",
     "Wind",
+    "from_data",
     "load",
     "loads",
     "override",
     "parse_path",
     "schema_reference",
+    "to_data",
 ]

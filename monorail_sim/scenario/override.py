@@ -84,15 +84,53 @@ def override(scenario: Scenario, updates: Mapping[str, Any]) -> Scenario:
             raise ScenarioError(file, None, path, str(exc)) from None
         _set(data, parts, value, file, path)
     base = scenario.source_path.parent if scenario.source_path else None
+    changed = from_data(data, file, base)
+    changed._source_path, changed._source_text = scenario.source_path, scenario.source_text
+    return changed
+
+
+def to_data(scenario: Scenario) -> dict:
+    """The scenario as run, as plain JSON data.
+
+    ``summary.json`` keeps it as ``scenario_data``. Only the fields the file (or an override) set, so that :func:`from_data` gives the same
+    scenario back, with the same checks; file paths are absolute.
+    """
+    return scenario.model_dump(mode="json", by_alias=True, exclude_unset=True)
+
+
+def from_data(data: Mapping[str, Any], file: str = "<data>", base_dir=None) -> Scenario:
+    """Validate a scenario given as data (from :func:`to_data`).
+
+    Any mapping of scenario fields will do, as a parsed file would give.
+
+    Parameters
+    ----------
+    data : mapping
+        Scenario fields, as in a file.
+    file : str
+        Where the data came from, for messages.
+    base_dir : path-like, optional
+        Folder relative file paths are resolved against; default the working directory.
+
+    Raises
+    ------
+    ScenarioError
+        If the data does not fit the schema (the message names ``file`` and the field).
+
+    Warns
+    -----
+    ScenarioWarning
+        For the design-rule findings of the route.
+    """
     findings: list = []
     try:
-        changed = Scenario.model_validate(data, context={"base_dir": base, "findings": findings})
+        scenario = Scenario.model_validate(dict(data), context={"base_dir": base_dir,
+                                                                "findings": findings})
     except ValidationError as exc:
         raise convert(exc, Scenario, data, None, file) from None
     for at, message in findings:
-        warnings.warn(ScenarioWarning(file, None, format_path(at), message), stacklevel=2)
-    changed._source_path, changed._source_text = scenario.source_path, scenario.source_text
-    return changed
+        warnings.warn(ScenarioWarning(file, None, format_path(at), message), stacklevel=3)
+    return scenario
 
 
 def _set(data: Any, parts: tuple[str | int, ...], value: Any, file: str, path: str) -> None:
