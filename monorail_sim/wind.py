@@ -35,7 +35,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
+
+from monorail_sim import params_file
+from monorail_sim.params_file import ParameterError
 
 #: The shipped coefficient table.
 DEFAULT_TABLE = Path(__file__).resolve().parent / "params" / "aero.yaml"
@@ -46,14 +48,15 @@ WIND_INPUTS = ("force_y", "force_z", "moment_x", "moment_y", "moment_z")
 
 _TOP_KEYS = ("source", "air_density", "reference", "tolerance_deg", "gust_shape",
              "coefficients")
-_ENTRY_KEYS = ("value", "unit", "source")
+# source prefixes of the entries (the coefficient data is the user's: standards and papers)
+_SOURCES = ("thesis", "literature:", "estimate:")
 # mirror sign of each coefficient for a wind from the right (left-right symmetric body)
 _ODD = np.array([0.0, 1.0, 0.0, 1.0, 0.0, 1.0])
 # sign of each load along the body axes: drag Cx is positive rearward
 _AXIS_SIGN = np.array([-1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
 
 
-class AeroTableError(ValueError):
+class AeroTableError(ParameterError):
     """An aerodynamic coefficient file is malformed.
 
     Parameters
@@ -67,11 +70,6 @@ class AeroTableError(ValueError):
     message : str
         What is wrong.
     """
-
-    def __init__(self, file: str, line: int | None, path: str, message: str):
-        self.file, self.line, self.path, self.message = str(file), line, path, message
-        where = f"{self.file}:{line}" if line else self.file
-        super().__init__(f"{where} {path}: {message}" if path else f"{where}: {message}")
 
 
 class AeroCoverageWarning(UserWarning):
@@ -155,11 +153,7 @@ def load_aero_table(path: str | Path | None = None) -> AeroTable:
         strictly increasing or outside [0, 180]; the message names file, line and key.
     """
     path = Path(DEFAULT_TABLE if path is None else path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise AeroTableError(str(path), None, "", f"cannot read file: {exc}") from exc
-    return parse_aero_table(text, str(path))
+    return parse_aero_table(params_file.read_text(path, AeroTableError), str(path))
 
 
 def parse_aero_table(text: str, filename: str = "<string>") -> AeroTable:
@@ -182,33 +176,21 @@ def parse_aero_table(text: str, filename: str = "<string>") -> AeroTable:
     AeroTableError
         As :func:`load_aero_table`.
     """
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise AeroTableError(filename, mark.line + 1 if mark else None, "",
-                             f"invalid YAML: {exc}") from exc
-    lines: dict[str, int] = {}
-    _map_lines(root, "", lines)
-
-    def fail(key: str, message: str) -> AeroTableError:
-        return AeroTableError(filename, lines.get(key) or lines.get(key.rsplit(".", 1)[0]),
-                              key, message)
-
+    data, ctx = params_file.parse(text, filename, AeroTableError)
+    fail = ctx.error
     _keys(data, "<top level>", _TOP_KEYS, _TOP_KEYS, fail)
-    rho = _quantity(data["air_density"], "air_density", "kg/m^3", fail, positive=True)
-    tol = _quantity(data["tolerance_deg"], "tolerance_deg", "deg", fail, positive=False)
+    rho = _quantity(data["air_density"], "air_density", "kg/m^3", ctx)
+    tol = _quantity(data["tolerance_deg"], "tolerance_deg", "deg", ctx, "nonnegative")
     _keys(data["gust_shape"], "gust_shape", ("chinese_hat_decay",), ("chinese_hat_decay",),
           fail)
     decay = _quantity(data["gust_shape"]["chinese_hat_decay"], "gust_shape.chinese_hat_decay",
-                      "-", fail, positive=True)
+                      "-", ctx)
     ref = data["reference"]
     _keys(ref, "reference", ("area", "length"), ("area", "length"), fail)
     _keys(ref["area"], "reference.area", COEFFICIENTS, COEFFICIENTS, fail)
-    area = tuple(_reference(ref["area"][c], f"reference.area.{c}", "m^2", fail)
+    area = tuple(_reference(ref["area"][c], f"reference.area.{c}", "m^2", ctx)
                  for c in COEFFICIENTS)
-    length = _reference(ref["length"], "reference.length", "m", fail)
+    length = _reference(ref["length"], "reference.length", "m", ctx)
     rows = data["coefficients"]
     if not isinstance(rows, list) or not rows:
         raise fail("coefficients", "must be a non-empty list of rows {beta_deg, Cx, ...}")
@@ -235,20 +217,6 @@ def parse_aero_table(text: str, filename: str = "<string>") -> AeroTable:
                      gust_decay=decay)
 
 
-def _map_lines(node: Any, prefix: str, out: dict[str, int]) -> None:
-    """Record the line of every mapping key and list item."""
-    if isinstance(node, yaml.MappingNode):
-        for key_node, value_node in node.value:
-            path = f"{prefix}.{key_node.value}" if prefix else str(key_node.value)
-            out.setdefault(path, key_node.start_mark.line + 1)
-            _map_lines(value_node, path, out)
-    elif isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            path = f"{prefix}[{i}]"
-            out.setdefault(path, item.start_mark.line + 1)
-            _map_lines(item, path, out)
-
-
 def _keys(data: Any, where: str, allowed: tuple, required: tuple, fail) -> None:
     """Refuse a non-mapping, unknown keys and missing keys."""
     if not isinstance(data, Mapping):
@@ -270,27 +238,19 @@ def _number(value: Any, key: str, fail) -> float:
     return float(value)
 
 
-def _quantity(entry: Any, key: str, unit: str, fail, positive: bool) -> float:
+def _quantity(entry: Any, key: str, unit: str, ctx, rule: str = "positive") -> float:
     """One ``{value, unit, source}`` entry."""
-    _keys(entry, key, _ENTRY_KEYS, _ENTRY_KEYS, fail)
-    value = _number(entry["value"], key, fail)
-    if entry["unit"] != unit:
-        raise fail(key, f"unit must be '{unit}', got {entry['unit']!r}")
-    if not isinstance(entry["source"], str) or not entry["source"].strip():
-        raise fail(key, "source must be a non-empty text")
-    if value < 0.0 or (positive and value == 0.0):
-        raise fail(key, f"must be {'>' if positive else '>='} 0, got {value!r}")
-    return value
+    return params_file.quantity(entry, key, unit, ctx, rule, _SOURCES)
 
 
-def _reference(entry: Any, key: str, unit: str, fail) -> str | float:
+def _reference(entry: Any, key: str, unit: str, ctx) -> str | float:
     """A vehicle-parameter key (``body.side_area``) or a positive quantity."""
     if isinstance(entry, str):
         group, _, name = entry.partition(".")
         if not group or not name or "." in name:
-            raise fail(key, f"must be a vehicle.yaml key like body.side_area, got {entry!r}")
+            raise ctx.error(key, f"must be a vehicle.yaml key like body.side_area, got {entry!r}")
         return entry
-    return _quantity(entry, key, unit, fail, positive=True)
+    return _quantity(entry, key, unit, ctx)
 
 
 def chinese_hat(t, mean: float, peak: float, start: float, duration: float,

@@ -15,25 +15,23 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields, is_dataclass, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, get_type_hints
+from typing import Any
 
-import yaml
-
-from monorail_sim.vehicle.params import ParameterError
+from monorail_sim import params_file
+from monorail_sim.params_file import ParameterError  # noqa: F401  (raised, re-exported)
 
 #: The shipped parameter file.
 DEFAULT_PATH = Path(__file__).resolve().parents[1] / "params" / "mr_damper.yaml"
 
-_ENTRY_KEYS = ("value", "unit", "source")
 _SOURCE_PREFIXES = ("thesis", "literature:", "estimate:")
 
 
 def _q(unit: str, rule: str = "positive", force: bool = False) -> Any:
     """Declare one quantity: unit, sign rule and whether it is a force coefficient."""
-    return field(metadata={"unit": unit, "rule": rule, "force": force})
+    return params_file.quantity_field(unit, rule, force=force)
 
 
 @dataclass(frozen=True)
@@ -224,11 +222,7 @@ def load_params(path: str | Path | None = None) -> DamperParams:
         range; the message names the file, line and key path.
     """
     path = Path(DEFAULT_PATH if path is None else path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParameterError(str(path), None, "", f"cannot read file: {exc}") from exc
-    return parse_params(text, str(path))
+    return parse_params(params_file.read_text(path), str(path))
 
 
 def parse_params(text: str, filename: str = "<string>") -> DamperParams:
@@ -251,105 +245,15 @@ def parse_params(text: str, filename: str = "<string>") -> DamperParams:
     ParameterError
         As :func:`load_params`.
     """
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        raise ParameterError(filename, line, "", f"invalid YAML: {exc}") from exc
-    lines: dict[str, int] = {}
-    _map_lines(root, "", lines, filename)
-    sources: dict[str, str] = {}
-    ctx = (filename, lines, sources)
-    values = _build(DamperParams, data, "", ctx)
-    params = DamperParams(**values, path=filename, sources=MappingProxyType(sources))
+    data, ctx = params_file.parse(text, filename)
+    values = params_file.build(DamperParams, data, "", ctx, top=DamperParams,
+                               sources=_SOURCE_PREFIXES)
+    params = DamperParams(**values, path=filename, sources=MappingProxyType(ctx.sources))
     bw = params.bouc_wen
     if bw.gamma < abs(bw.beta):
-        raise _error(ctx, "bouc_wen.gamma",
-                     f"must be >= |beta| ({abs(bw.beta):g}) for a bounded, well-posed hysteresis "
-                     f"(and the implicit update), got {bw.gamma:g}")  # fmt: skip
+        raise ctx.error("bouc_wen.gamma",
+                        f"must be >= |beta| ({abs(bw.beta):g}) for a bounded, well-posed "
+                        f"hysteresis (and the implicit update), got {bw.gamma:g}")
     if bw.n < 1.0:
-        raise _error(ctx, "bouc_wen.n", f"must be >= 1, got {bw.n:g}")
+        raise ctx.error("bouc_wen.n", f"must be >= 1, got {bw.n:g}")
     return params
-
-
-def _error(ctx: tuple, path: str, message: str, line_of: str | None = None) -> ParameterError:
-    file, lines, _ = ctx
-    return ParameterError(file, lines.get(path if line_of is None else line_of), path, message)
-
-
-def _join(prefix: str, key: str) -> str:
-    return f"{prefix}.{key}" if prefix else key
-
-
-def _map_lines(node: yaml.Node | None, prefix: str, out: dict[str, int], file: str) -> None:
-    """Record the line of every mapping key; refuse duplicate keys."""
-    if not isinstance(node, yaml.MappingNode):
-        return
-    for key_node, value_node in node.value:
-        path = _join(prefix, str(key_node.value))
-        line = key_node.start_mark.line + 1
-        if path in out:
-            raise ParameterError(file, line, path, f"duplicate key (first at line {out[path]})")
-        out[path] = line
-        _map_lines(value_node, path, out, file)
-
-
-def _build(cls: type, data: Any, prefix: str, ctx: tuple) -> Any:
-    """Build one group dataclass (recursively) from its YAML mapping; strict keys."""
-    where = prefix or "<top level>"
-    if not isinstance(data, Mapping):
-        raise _error(ctx, where, f"must be a mapping of keys, got {type(data).__name__}")
-    hints = get_type_hints(cls)
-    wanted = [f for f in fields(cls) if f.metadata.get("yaml", True)]
-    names = [f.name for f in wanted]
-    for key in data:
-        if key not in names:
-            raise _error(ctx, _join(prefix, str(key)),
-                         f"unknown key (expected one of: {', '.join(names)})")  # fmt: skip
-    values: dict[str, Any] = {}
-    for f in wanted:
-        path = _join(prefix, f.name)
-        if f.name not in data:
-            raise _error(ctx, path, "missing key", line_of=prefix)
-        if is_dataclass(hints[f.name]):
-            values[f.name] = _build(hints[f.name], data[f.name], path, ctx)
-        else:
-            values[f.name] = _quantity(data[f.name], path, f.metadata, ctx)
-    return values if cls is DamperParams else cls(**values)
-
-
-def _quantity(entry: Any, path: str, meta: Mapping[str, Any], ctx: tuple) -> float:
-    """Validate one ``{value, unit, source}`` entry and return its value."""
-    unit = meta["unit"]
-    if not isinstance(entry, Mapping):
-        raise _error(ctx, path, f"must be a mapping {{value, unit: {unit}, source}}, got {entry!r}")
-    for key in entry:
-        if key not in _ENTRY_KEYS:
-            raise _error(ctx, f"{path}.{key}", "unknown key (expected value, unit, source)", path)
-    for key in _ENTRY_KEYS:
-        if key not in entry:
-            raise _error(ctx, f"{path}.{key}", "missing key", line_of=path)
-    value = entry["value"]
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise _error(ctx, path, f"value must be a number (write 1.0e+6, not 1e6), got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise _error(ctx, path, f"value must be finite, got {value}")
-    if entry["unit"] != unit:
-        raise _error(ctx, path, f"unit must be '{unit}', got {entry['unit']!r}")
-    source = entry["source"]
-    if not isinstance(source, str) or not source.startswith(_SOURCE_PREFIXES):
-        raise _error(ctx, path, "source must start with 'thesis', 'literature:' or 'estimate:', "
-                                f"got {source!r}")  # fmt: skip
-    for prefix in ("estimate:", "literature:"):
-        if source.startswith(prefix) and not source[len(prefix):].strip():
-            raise _error(ctx, path, f"'{prefix}' needs a reason or reference after it")
-    rule = meta["rule"]
-    if rule == "positive" and value <= 0.0:
-        raise _error(ctx, path, f"must be > 0 {unit}, got {value:g}")
-    if rule == "nonnegative" and value < 0.0:
-        raise _error(ctx, path, f"must be >= 0 {unit}, got {value:g}")
-    ctx[2][path] = source
-    return value

@@ -50,13 +50,13 @@ air_density: {value: 1.2, unit: kg/m^3, source: "thesis Sec. 6.2: rho = 1.2 kg/m
 
 reference:
   area:
-    Cx: {value: 10.0, unit: m^2, source: "EN 14067-6:2010 reference area (the normalisation of Table 6.2, see above)"}
-    Cy: {value: 10.0, unit: m^2, source: "EN 14067-6:2010 reference area"}
-    Cz: {value: 10.0, unit: m^2, source: "EN 14067-6:2010 reference area"}
-    Cax: {value: 10.0, unit: m^2, source: "EN 14067-6:2010 reference area"}
-    Cay: {value: 10.0, unit: m^2, source: "EN 14067-6:2010 reference area"}
-    Caz: {value: 10.0, unit: m^2, source: "EN 14067-6:2010 reference area"}
-  length: {value: 3.0, unit: m, source: "EN 14067-6:2010 reference length"}
+    Cx: {value: 10.0, unit: m^2, source: "literature: EN 14067-6:2010 reference area (the normalisation of Table 6.2, see above)"}
+    Cy: {value: 10.0, unit: m^2, source: "literature: EN 14067-6:2010 reference area"}
+    Cz: {value: 10.0, unit: m^2, source: "literature: EN 14067-6:2010 reference area"}
+    Cax: {value: 10.0, unit: m^2, source: "literature: EN 14067-6:2010 reference area"}
+    Cay: {value: 10.0, unit: m^2, source: "literature: EN 14067-6:2010 reference area"}
+    Caz: {value: 10.0, unit: m^2, source: "literature: EN 14067-6:2010 reference area"}
+  length: {value: 3.0, unit: m, source: "literature: EN 14067-6:2010 reference length"}
 
 # Warn when |beta| leaves [first row - tolerance, last row + tolerance].
 tolerance_deg: {value: 5.0, unit: deg, source: "estimate: coefficients of a rail car body change by roughly 10-20 % over 5 deg of yaw near 40 deg"}

@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from monorail_sim import params_file
 from monorail_sim.reduced.simulate import ModalZOH, discretize
 from monorail_sim.result import ChannelBuffer, RunResult
 
@@ -89,27 +89,6 @@ class QuarterCarParams:
         return math.sqrt(self.suspension_stiffness / self.sprung_mass) / (2 * math.pi)
 
 
-def _entry(data, key, unit, path, file, sources):
-    where = f"{file} {path}{key}"
-    if not isinstance(data, dict) or key not in data:
-        raise ValueError(f"{where}: missing key")
-    e = data[key]
-    if not isinstance(e, dict) or set(e) != {"value", "unit", "source"}:
-        raise ValueError(f"{where}: must be {{value, unit: {unit}, source}}, got {e!r}")
-    if e["unit"] != unit:
-        raise ValueError(f"{where}: unit must be {unit!r}, got {e['unit']!r}")
-    v = e["value"]
-    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-        raise ValueError(f"{where}: value must be a finite number, got {v!r}")
-    if v < 0 or (v == 0 and unit != "N s/m"):
-        raise ValueError(f"{where}: must be > 0 {unit}, got {v!r}")
-    src = e["source"]
-    if not isinstance(src, str) or not src.startswith(("thesis", "estimate:")):
-        raise ValueError(f"{where}: source must start with 'thesis' or 'estimate:'")
-    sources[f"{path}{key}"] = src
-    return float(v)
-
-
 def load_quarter_car(path=None) -> QuarterCarParams:
     """Load and validate a quarter-car parameter file.
 
@@ -124,22 +103,43 @@ def load_quarter_car(path=None) -> QuarterCarParams:
 
     Raises
     ------
-    ValueError
-        On a missing or unknown key, a wrong unit, a missing source or a bad value.
+    ParameterError
+        On a missing or unknown key, a wrong unit, a missing source or a bad value; the
+        message names the file, line and key path.
     """
     path = Path(DEFAULT_PATH if path is None else path)
-    data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    allowed = set(_KEYS) | {"initial_blf", "initial_qlf", "road"}
-    unknown = sorted(set(data) - allowed)
-    if unknown:
-        raise ValueError(f"{path}: unknown keys {unknown}")
-    src: dict[str, str] = {}
-    top = {k: _entry(data, k, u, "", path, src) for k, u in _KEYS.items()}
-    road = {k: _entry(data.get("road"), k, u, "road.", path, src) for k, u in _ROAD_KEYS.items()}
-    initial = {name: {k: _entry(data.get(f"initial_{name}"), k, u, f"initial_{name}.", path, src)
-                      for k, u in _MASS_KEYS.items()} for name in ("blf", "qlf")}
+    data, ctx = params_file.parse(params_file.read_text(path), str(path))
+    sections = ("initial_blf", "initial_qlf", "road")
+    if not isinstance(data, dict):
+        raise ctx.error("<top level>", f"must be a mapping of keys, got {type(data).__name__}")
+
+    def group(prefix: str, keys: dict, others: tuple = ()) -> dict:
+        """The entries ``keys`` (name -> unit) of one section, keys strict."""
+        section = data if not prefix else data.get(prefix)
+        if not isinstance(section, dict):
+            raise ctx.error(prefix, "missing key" if section is None else
+                            f"must be a mapping of keys, got {type(section).__name__}")
+        names = (*keys, *others)
+        for key in section:
+            if key not in names:
+                raise ctx.error(params_file.join(prefix, str(key)),
+                                f"unknown key (expected one of: {', '.join(names)})")
+        out = {}
+        for key, unit in keys.items():
+            where = params_file.join(prefix, key)
+            if key not in section:
+                raise ctx.error(where, "missing key", line_of=prefix or None)
+            # a damping may be zero (Table 5.1 gives no tire damping); all else is > 0
+            rule = "nonnegative" if unit == "N s/m" else "positive"
+            out[key] = params_file.quantity(section[key], where, unit, ctx, rule)
+        return out
+
+    top = group("", _KEYS, sections)
+    road = group("road", _ROAD_KEYS)
+    initial = {name: group(f"initial_{name}", _MASS_KEYS) for name in ("blf", "qlf")}
+    src = ctx.sources
     if road["band_high"] <= road["band_low"]:
-        raise ValueError(f"{path} road.band_high: must exceed road.band_low")
+        raise ctx.error("road.band_high", "must exceed road.band_low")
     return QuarterCarParams(**top, road=road, initial=initial, sources=src)
 
 

@@ -13,47 +13,22 @@ vehicle axes (ISO 8855: x forward, y left, z up); heights are above the beam top
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields, is_dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, get_type_hints
+from typing import Any
 
-import yaml
+from monorail_sim import params_file
+from monorail_sim.params_file import ParameterError
 
 #: The shipped parameter file.
 DEFAULT_PATH = Path(__file__).resolve().parents[1] / "params" / "vehicle.yaml"
 
-_ENTRY_KEYS = ("value", "unit", "source")
-_SOURCE_PREFIXES = ("thesis", "estimate:")
-_NUMBER_LIKE = re.compile(r"^[-+]?[0-9.]+[eE][-+]?[0-9]+$")
-
-
-class ParameterError(ValueError):
-    """A vehicle parameter file is malformed or inconsistent.
-
-    Parameters
-    ----------
-    file : str
-        Path of the parameter file (or a label for text input).
-    line : int or None
-        1-based line of the offending key, when known.
-    path : str
-        Dotted key path, e.g. ``suspension.K1``.
-    message : str
-        What is wrong.
-    """
-
-    def __init__(self, file: str, line: int | None, path: str, message: str):
-        self.file, self.line, self.path, self.message = str(file), line, path, message
-        where = f"{self.file}:{line}" if line else self.file
-        super().__init__(f"{where} {path}: {message}" if path else f"{where}: {message}")
-
 
 def _q(unit: str, positive: bool = True) -> Any:
     """Declare one quantity: its unit and whether it must be > 0 (else >= 0)."""
-    return field(metadata={"unit": unit, "positive": positive})
+    return params_file.quantity_field(unit, "positive" if positive else "nonnegative")
 
 
 @dataclass(frozen=True)
@@ -293,11 +268,7 @@ def load_params(path: str | Path | None = None) -> VehicleParams:
         geometry; the message names the file, line and key path.
     """
     path = Path(DEFAULT_PATH if path is None else path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParameterError(str(path), None, "", f"cannot read file: {exc}") from exc
-    return parse_params(text, str(path))
+    return parse_params(params_file.read_text(path), str(path))
 
 
 def parse_params(text: str, filename: str = "<string>") -> VehicleParams:
@@ -320,114 +291,16 @@ def parse_params(text: str, filename: str = "<string>") -> VehicleParams:
     ParameterError
         As :func:`load_params`.
     """
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        raise ParameterError(filename, line, "", f"invalid YAML: {exc}") from exc
-    lines: dict[str, int] = {}
-    _map_lines(root, "", lines, filename)
-    sources: dict[str, str] = {}
-    ctx = _Context(filename, lines, sources)
-    groups = _build(VehicleParams, data, "", ctx)
+    data, ctx = params_file.parse(text, filename)
+    groups = params_file.build(VehicleParams, data, "", ctx, top=VehicleParams)
     params = VehicleParams(
         **groups,
         path=filename,
-        sources=MappingProxyType(sources),
-        lines=MappingProxyType(lines),
+        sources=MappingProxyType(ctx.sources),
+        lines=MappingProxyType(ctx.lines),
     )
     _check_consistency(params)
     return params
-
-
-@dataclass
-class _Context:
-    file: str
-    lines: dict[str, int]
-    sources: dict[str, str]
-
-    def error(self, path: str, message: str, line_of: str | None = None) -> ParameterError:
-        line = self.lines.get(path if line_of is None else line_of)
-        return ParameterError(self.file, line, path, message)
-
-
-def _join(prefix: str, key: str) -> str:
-    return f"{prefix}.{key}" if prefix else key
-
-
-def _map_lines(node: yaml.Node | None, prefix: str, out: dict[str, int], file: str) -> None:
-    """Record the line of every mapping key; refuse duplicate keys."""
-    if not isinstance(node, yaml.MappingNode):
-        return
-    for key_node, value_node in node.value:
-        path = _join(prefix, str(key_node.value))
-        line = key_node.start_mark.line + 1
-        if path in out:
-            raise ParameterError(file, line, path, f"duplicate key (first at line {out[path]})")
-        out[path] = line
-        _map_lines(value_node, path, out, file)
-
-
-def _build(cls: type, data: Any, prefix: str, ctx: _Context) -> Any:
-    """Build one group dataclass (recursively) from its YAML mapping."""
-    where = prefix or "<top level>"
-    if not isinstance(data, Mapping):
-        raise ctx.error(where, f"must be a mapping of keys, got {type(data).__name__}")
-    hints = get_type_hints(cls)
-    wanted = [f for f in fields(cls) if f.metadata.get("yaml", True)]
-    names = [f.name for f in wanted]
-    for key in data:
-        if key not in names:
-            raise ctx.error(
-                _join(prefix, str(key)), f"unknown key (expected one of: {', '.join(names)})"
-            )
-    values: dict[str, Any] = {}
-    for f in wanted:
-        path = _join(prefix, f.name)
-        if f.name not in data:
-            raise ctx.error(path, "missing key", line_of=prefix)
-        if is_dataclass(hints[f.name]):
-            values[f.name] = _build(hints[f.name], data[f.name], path, ctx)
-        else:
-            values[f.name] = _quantity(data[f.name], path, f.metadata, ctx)
-    return values if cls is VehicleParams else cls(**values)
-
-
-def _quantity(entry: Any, path: str, meta: Mapping[str, Any], ctx: _Context) -> float:
-    """Validate one ``{value, unit, source}`` entry and return its value."""
-    unit = meta["unit"]
-    if not isinstance(entry, Mapping):
-        raise ctx.error(path, f"must be a mapping {{value, unit: {unit}, source}}, got {entry!r}")
-    for key in entry:
-        if key not in _ENTRY_KEYS:
-            raise ctx.error(f"{path}.{key}", "unknown key (expected value, unit, source)", path)
-    for key in _ENTRY_KEYS:
-        if key not in entry:
-            raise ctx.error(f"{path}.{key}", "missing key", line_of=path)
-    value = entry["value"]
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        hint = ""
-        if isinstance(value, str) and _NUMBER_LIKE.match(value):
-            hint = " (YAML 1.1 reads 1e6 or 9.0e5 as text: write 1.0e+6)"
-        raise ctx.error(path, f"value must be a number, got {value!r}{hint}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ctx.error(path, f"value must be finite, got {value}")
-    if entry["unit"] != unit:
-        raise ctx.error(path, f"unit must be '{unit}', got {entry['unit']!r}")
-    source = entry["source"]
-    if not isinstance(source, str) or not source.startswith(_SOURCE_PREFIXES):
-        raise ctx.error(path, f"source must start with 'thesis' or 'estimate:', got {source!r}")
-    if source.startswith("estimate:") and not source[len("estimate:"):].strip():
-        raise ctx.error(path, "an estimate needs a reason after 'estimate:'")
-    if meta["positive"] and value <= 0.0:
-        raise ctx.error(path, f"must be > 0 {unit}, got {value:g}")
-    if not meta["positive"] and value < 0.0:
-        raise ctx.error(path, f"must be >= 0 {unit}, got {value:g}")
-    ctx.sources[path] = source
-    return value
 
 
 def _check_consistency(p: VehicleParams) -> None:
