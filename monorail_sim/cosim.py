@@ -179,7 +179,7 @@ class CoSimulation:
         accel = self.data.sensordata[self._accel_index].reshape(-1, 3)
         meas = self.sensors.sample(self.time, accel, self._stroke, self._stroke_rate)
         v = np.asarray(self.controller.step(meas), dtype=float)
-        if v.shape != self._voltage.shape or not np.all(np.isfinite(v)):
+        if v.shape != self._voltage.shape or not np.isfinite(v).all():
             raise _Diverged(f"controller {self.scenario.controller.name} returned {v!r}; "
                             f"expected {self._voltage.size} finite voltages")
         self._voltage[:] = v
@@ -187,8 +187,8 @@ class CoSimulation:
         if tuple(state) != self.controller_states:
             raise _Diverged(f"controller {self.scenario.controller.name} changed its logged "
                             f"states from {self.controller_states} to {tuple(state)}")
-        for i, value in enumerate(state.values()):
-            self._controller_values[i] = value
+        if state:
+            self._controller_values[:] = list(state.values())
 
 
     def _roughness_table(self):
@@ -393,7 +393,7 @@ class CoSimulation:
         if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
             raise _Diverged("MuJoCo reported a bad acceleration")
         off = self._motion[1:, 1]
-        if not np.all(np.abs(off) < MAX_BOGIE_OFFSET):
+        if not (np.abs(off) < MAX_BOGIE_OFFSET).all():  # NaN fails too
             body = BODIES[1 + int(np.argmax(~(np.abs(off) < MAX_BOGIE_OFFSET)))]
             raise _Diverged(f"{body} is {off} m off the centreline")
 
