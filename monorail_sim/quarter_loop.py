@@ -11,6 +11,7 @@ that is how the model-error checks of Fig. 4.10-4.11 and 5.10 are run.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -59,7 +60,9 @@ def run_quarter_car(controller: Controller, road, *, design_params=None, plant_p
     RunResult
         The quarter car's channels plus ``damper/quarter_car/<stroke, velocity, force,
         voltage_command, voltage, power>`` (force pushing the ends apart, as on the full
-        model) and ``controller/<state>``.
+        model) and ``controller/<state>``. A controller that returns a non-finite
+        voltage, or changes the names of its states, ends the run there: the result keeps
+        the samples before, with ``status`` ``diverged`` and the reason in ``message``.
     """
     design_params = load_quarter_car() if design_params is None else design_params
     plant_params = design_params if plant_params is None else plant_params
@@ -91,17 +94,23 @@ def run_quarter_car(controller: Controller, road, *, design_params=None, plant_p
     y = sim.y
     voltage = np.zeros(1)
     accel_index = [c for c, _ in _channels()].index("sprung/acceleration")
+    status, message, kept = "complete", "", n + 1
     for k in range(n + 1):
         stroke, rate = np.array([sim.travel]), np.array([sim.travel_rate])
         if k % every == 0:
             accel = np.array([[0.0, 0.0, y[accel_index]]])
             meas = sensors.sample(k * dt, accel, stroke, rate)
-            voltage = np.asarray(controller.step(meas), dtype=float).reshape(1)
-            if not np.all(np.isfinite(voltage)):
-                raise ValueError(f"controller returned {voltage!r}")
+            voltage = np.asarray(controller.step(meas), dtype=float).reshape(-1)
             state = controller.internal_state()
-            if tuple(state) != states:
-                raise ValueError(f"controller changed its logged states to {tuple(state)}")
+            problem = None
+            if voltage.shape != (1,) or not np.isfinite(voltage).all():
+                problem = f"controller returned {voltage!r}, expected one finite voltage"
+            elif tuple(state) != states:
+                problem = f"controller changed its logged states to {tuple(state)}"
+            if problem is not None:  # a diverged run keeps the samples before this one
+                status, kept = "diverged", k
+                message = f"diverged at t = {k * dt:.4f} s: {problem}"
+                break
             values = np.array([float(v) for v in state.values()])
         ctrl[k] = values if states else ctrl[k]
         if attached:
@@ -120,6 +129,10 @@ def run_quarter_car(controller: Controller, road, *, design_params=None, plant_p
                               "dampers": damper_model if attached else "removed",
                               "sample_time": every * dt, "sensor_noise": noise,
                               "voltage_clipped_samples": [int(c) for c in dampers.clipped_count]})
+    if kept < n + 1:
+        result = result.window(-math.inf, (kept - 0.5) * dt)
+        log = {key: values[:kept] for key, values in log.items()}
+        ctrl = ctrl[:kept]
     units = {"stroke": "m", "velocity": "m/s", "force": "N", "voltage_command": "V",
              "voltage": "V", "power": "W"}
     channels = dict(result.channels)
@@ -132,7 +145,8 @@ def run_quarter_car(controller: Controller, road, *, design_params=None, plant_p
     for i, name in enumerate(states):
         channels[f"controller/{name}"] = ctrl[:, i]
         unit_map[f"controller/{name}"] = state_units.get(name, "-")
-    return dataclasses.replace(result, channels=channels, units=unit_map)
+    return dataclasses.replace(result, channels=channels, units=unit_map, status=status,
+                               message=message)
 
 
 def scenario_road(scenario, params, duration: float | None = None):

@@ -37,3 +37,23 @@ def test_higher_voltage_means_less_travel_and_more_force(road):
 def test_sample_rate_must_divide_the_step(road):
     with pytest.raises(ValueError, match="whole multiple"):
         run_quarter_car(Passive(Passive.Params()), road, sample_rate=300.0)
+
+
+class _FailsAt(Constant):
+    """1.5 V until the sample at ``t_fail``, then NaN."""
+
+    t_fail = 2.0
+
+    def step(self, meas):
+        return np.array([np.nan if meas.t >= self.t_fail else 1.5])
+
+
+def test_a_diverging_controller_ends_the_run_and_keeps_what_came_before(road):
+    good = run_quarter_car(Constant(Constant.Params(1.5)), road)
+    bad = run_quarter_car(_FailsAt(Constant.Params(1.5)), road)
+    assert bad.status == "diverged" and "t = 2.0000 s" in bad.message
+    assert "finite voltage" in bad.message
+    assert bad.time[-1] == pytest.approx(2.0 - road.time[1])  # the last sample before
+    for name in ("sprung/acceleration", "damper/quarter_car/force", "suspension/travel"):
+        np.testing.assert_array_equal(bad[name], good[name][:bad.time.size])
+    assert good.status == "complete" and good.message == ""
