@@ -572,6 +572,9 @@ def quarter_car_iso_tables(runs: list[RunRecord]) -> list[Table]:
     def label(key):
         return f"{key[0]}, {_number(key[1])} m/s"
 
+    # the thesis's figures have no fixed column set: the controllers the runs have
+    present = {controller_id(r.scenario) for r in runs}
+    columns = [c for c in CH5 if c.controller in present]
     out = []
     for key, fig, title, metric, unit in (
             ("fig_5_11", "5.11", "Fig. 5.11: RMS value of the frequency-weighted (W_k) "
@@ -579,8 +582,8 @@ def quarter_car_iso_tables(runs: list[RunRecord]) -> list[Table]:
             ("fig_5_12", "5.12", "Fig. 5.12: Peak to peak suspension travel",
              "suspension_travel_ptp", "m"),
             ("fig_5_13", "5.13", "Fig. 5.13: Dynamic load coefficient", "dlc", "-")):
-        table = _controller_grid(key, title, "ISO 8608 class, speed", unit, runs, CH5, row_of,
-                                 label, lambda r, m=metric: value(r.metrics, m),
+        table = _controller_grid(key, title, "ISO 8608 class, speed", unit, runs, columns,
+                                 row_of, label, lambda r, m=metric: value(r.metrics, m),
                                  availability(fig))
         table.notes.append(_CH5_NOTE.split(" Values are")[0] + " Whole-run metrics; the "
                            "thesis does not print these values: ours stand alone.")
