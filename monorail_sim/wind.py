@@ -385,7 +385,7 @@ class Wind:
         params : VehicleParams, optional
             Vehicle parameters; loaded from ``scenario.vehicle`` when omitted.
         table : AeroTable or str or pathlib.Path, optional
-            Coefficient table; the shipped one when omitted.
+            Coefficient table; the scenario's ``wind.coefficients`` when omitted.
         include_vehicle_speed : bool, optional
             As for :class:`Wind`; True by default.
 
@@ -399,6 +399,7 @@ class Wind:
             from monorail_sim.vehicle.params import load_params
             params = load_params(getattr(scenario, "vehicle", None))
         w = scenario.wind
+        table = getattr(w, "coefficients", None) if table is None else table
         return cls(w.speed, w.direction_deg, params=params, table=table, gust=w.gust,
                    include_vehicle_speed=include_vehicle_speed)
 

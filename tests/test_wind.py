@@ -280,3 +280,28 @@ def test_without_vehicle_speed(params):
         f, _ = wind.force_moment(0.0, 0.0, np.array([15.0, 0.0, 0.0]), np.eye(3))
     assert f[1] == pytest.approx(0.5 * RHO * 25.0 * A_REF * CY, rel=1e-12)
     np.testing.assert_allclose(wind.body_load(np.zeros(1), 15.0)[0, 0], f[1], rtol=1e-12)
+
+
+def test_a_scenario_brings_its_own_coefficient_table(tmp_path):
+    """wind.coefficients: the user's table (relative to the scenario) is the one used."""
+    from monorail_sim.scenario import ScenarioError, loads
+    from monorail_sim.wind import Wind
+
+    (tmp_path / "tunnel.yaml").write_text(TWO_ROWS)
+    text = ("name: w\nspeed: 10.0\ntrack: {segments: [{type: straight, length: 50}]}\n"
+            "wind: {speed: 3.0, direction_deg: 90, coefficients: tunnel.yaml}\n")
+    (tmp_path / "w.yaml").write_text(text)
+    from monorail_sim.scenario import load
+
+    sc = load(tmp_path / "w.yaml")
+    assert sc.wind.coefficients == (tmp_path / "tunnel.yaml").resolve()
+    wind = Wind.from_scenario(sc)
+    assert wind.table.beta_deg.tolist() == [0.0, 90.0]
+    default = Wind.from_scenario(loads(text.replace(", coefficients: tunnel.yaml", ""), "d.yaml"))
+    assert default.table.beta_deg.tolist() == [40.0]
+    (tmp_path / "bad.yaml").write_text(TWO_ROWS.replace("Cy: -8.0", "Cy: big"))
+    with pytest.raises(ScenarioError) as info:
+        loads(text.replace("tunnel.yaml", "bad.yaml"), str(tmp_path / "w.yaml"))
+    message = str(info.value)
+    assert "wind.coefficients" in message and "bad.yaml:" in message
+    assert "coefficients[1].Cy: must be a number" in message

@@ -11,7 +11,10 @@ from pydantic.fields import FieldInfo
 from pydantic_core import PydanticUndefined
 
 from monorail_sim.scenario.base import unwrap_annotation
-from monorail_sim.scenario.schema import SHIPPED_DAMPER, SHIPPED_VEHICLE, Scenario
+from monorail_sim.scenario.schema import SHIPPED_VEHICLE, Scenario
+
+# the package's folder (where the shipped parameter files live)
+PACKAGE_DIR = SHIPPED_VEHICLE.parents[1]
 
 _BOUND_TEXT = ((at.Gt, "gt", ">"), (at.Ge, "ge", ">="), (at.Lt, "lt", "<"), (at.Le, "le", "<="))
 
@@ -27,12 +30,11 @@ def _value(value: Any) -> str:
             return str(shorthand)
         given = [f"{key}: {_value(getattr(value, key))}" for key in sorted(value.model_fields_set)]
         return "{" + ", ".join(given) + "}" if given else "see below"
-    if value == SHIPPED_VEHICLE:
-        return "monorail_sim/params/vehicle.yaml"
-    if value == SHIPPED_DAMPER:
-        return "monorail_sim/params/mr_damper.yaml"
     if isinstance(value, Path):
-        return str(value)
+        shipped = PACKAGE_DIR / "params"
+        # a file shipped with the package: its place in the package, not on this machine
+        return (f"monorail_sim/params/{value.name}" if value.parent == shipped
+                else str(value))
     if isinstance(value, float) and value.is_integer():
         return str(int(value))
     return str(value) if not isinstance(value, str) or value else '""'

@@ -26,12 +26,23 @@ from monorail_sim.scenario.track import Track, geometry_findings
 SHIPPED_VEHICLE = Path(str(resources.files("monorail_sim").joinpath("params", "vehicle.yaml")))
 # The MR damper parameter file shipped with the package (monorail_sim/params/mr_damper.yaml).
 SHIPPED_DAMPER = Path(str(resources.files("monorail_sim").joinpath("params", "mr_damper.yaml")))
+# The aerodynamic coefficient table shipped with the package (monorail_sim/params/aero.yaml).
+SHIPPED_AERO = Path(str(resources.files("monorail_sim").joinpath("params", "aero.yaml")))
 # The quarter-car rig's parameter file (monorail_sim/params/quarter_car.yaml, Table 5.1).
 SHIPPED_QUARTER_CAR = Path(str(resources.files("monorail_sim").joinpath("params",
                                                                          "quarter_car.yaml")))
 REGIONS = ("straight", "transition", "circular")
 # Relative tolerance on "whole multiple" of the physics step (float round-off of 1/rate).
 _MULTIPLE_RTOL = 1e-9
+
+
+def _existing(path: Path, info: ValidationInfo) -> Path:
+    """A file path of the scenario, resolved against the scenario's folder; it must exist."""
+    base = (info.context or {}).get("base_dir") or Path.cwd()
+    resolved = (base / path).resolve() if not path.is_absolute() else path
+    if not resolved.is_file():
+        raise rule_error(f"file not found: {resolved}")
+    return resolved
 
 
 def _check_plugin(group: str, kind: str, name: str) -> str:
@@ -138,6 +149,24 @@ class Wind(StrictModel):
         lt=360,
     )
     gust: Gust | None = quantity("Optional gust; none by default.", "", None)
+    coefficients: Path = quantity(
+        "Aerodynamic coefficient table over the yaw angle (layout of the shipped file),"
+        " relative to the scenario file; default: the shipped monorail_sim/params/aero.yaml,"
+        " thesis Table 6.2's single row at 40 deg, used at every angle with a warning.",
+        "", SHIPPED_AERO, strict=False)
+
+    @field_validator("coefficients")
+    @classmethod
+    def _table_reads(cls, path: Path, info: ValidationInfo) -> Path:
+        # imported here: the table reader pulls in numpy, not needed to read a scenario
+        from monorail_sim.wind import AeroTableError, load_aero_table
+
+        path = _existing(path, info)
+        try:
+            load_aero_table(path)
+        except AeroTableError as exc:
+            raise rule_error(str(exc)) from None
+        return path
 
     @model_validator(mode="after")
     def _gust_above_mean(self) -> Wind:
@@ -167,11 +196,7 @@ class Dampers(StrictModel):
     @field_validator("params")
     @classmethod
     def _params_exist(cls, path: Path, info: ValidationInfo) -> Path:
-        base = (info.context or {}).get("base_dir") or Path.cwd()
-        resolved = (base / path).resolve() if not path.is_absolute() else path
-        if not resolved.is_file():
-            raise rule_error(f"file not found: {resolved}")
-        return resolved
+        return _existing(path, info)
 
 
 class Sensors(StrictModel):
@@ -335,11 +360,7 @@ class Scenario(StrictModel):
     @field_validator("vehicle")
     @classmethod
     def _vehicle_exists(cls, path: Path, info: ValidationInfo) -> Path:
-        base = (info.context or {}).get("base_dir") or Path.cwd()
-        resolved = (base / path).resolve() if not path.is_absolute() else path
-        if not resolved.is_file():
-            raise rule_error(f"file not found: {resolved}")
-        return resolved
+        return _existing(path, info)
 
     @field_validator("duration", mode="plain")
     @classmethod
