@@ -91,6 +91,20 @@ def test_table_6_1_holds_the_runs_values(small_sweep, small_report):
     assert "(thesis: withheld)" in md and "Runs not used or failed" in md
 
 
+def test_the_same_scenario_in_two_folders_is_one_result(small_sweep, tmp_path):
+    import shutil
+
+    shutil.copytree(small_sweep, tmp_path / "copy")
+    report = build_report([small_sweep, tmp_path / "copy"], tmp_path / "report")
+    table = report.table("table_6_1")
+    assert any(n.startswith("4 cell(s) come from a scenario run in more than one folder")
+               for n in table.notes), table.notes
+    assert not any("different runs" in n for n in table.notes)
+    assert table.cell("200", "BLF [m]").ours == _summary(
+        small_sweep / "track.segments.2.radius=200__controller.name=blf")["metrics"][
+        "front_bogie_lateral_ptp"]
+
+
 # -- quarter-car runs (fast: the rig's road of 40 s in about 2 s) ------------------------------
 
 QC_ISO = f"""\

@@ -273,12 +273,23 @@ class _Grid:
         return runs[0] if runs else None
 
     def note_duplicates(self, describe: Callable[[Any, str], str]) -> None:
+        from monorail_sim.sweep import fingerprint
+
+        same = 0
         for (row, column), runs in self.cells.items():
-            if len(runs) > 1:
-                others = ", ".join(str(r.folder) for r in runs[1:])
-                self.table.notes.append(
-                    f"{describe(row, column)}: {len(runs)} runs; the table shows "
-                    f"{runs[0].folder}, not {others}.")
+            if len(runs) < 2:
+                continue
+            if len({fingerprint(r.scenario) for r in runs}) == 1:
+                same += 1  # one scenario made twice (e.g. by two sweeps): one result
+                continue
+            others = ", ".join(str(r.folder) for r in runs[1:])
+            self.table.notes.append(
+                f"{describe(row, column)}: {len(runs)} different runs; the table shows "
+                f"{runs[0].folder}, not {others}.")
+        if same:
+            self.table.notes.append(
+                f"{same} cell(s) come from a scenario run in more than one folder (the same "
+                "scenario and seed give the same numbers); the first folder is shown.")
 
 
 def _cell(run: RunRecord | None, ours: float | None, table: str, row: str, column: str,
