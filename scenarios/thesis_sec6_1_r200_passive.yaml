@@ -8,7 +8,8 @@
 # This is the thesis's route as it ran it, and it departs from the design rules at 54 km/h:
 # eq. 2.15 asks for 56 m of transition (30 m given) and eq. 2.18 for 11.5 % cant (5 % given).
 # Loading it therefore warns (track.strict is false). The thesis runs BLF and QLF control
-# here; BLF is not installed yet, so this is the passive baseline.
+# here; this file is the passive baseline (thesis_sec6_1_r200_blf.yaml is the BLF case, and
+# scenarios/sweeps/thesis_table_6_1.yaml runs all four controllers).
 name: thesis_sec6_1_r200_passive
 description: >-
   Thesis Sec. 6.1 curving route with a 300 m circle of R 200 m, 5 % cant, 15 m/s,
