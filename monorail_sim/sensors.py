@@ -84,6 +84,10 @@ class Sensors:
         stroke, stroke_rate : numpy.ndarray
             (n_dampers,) damper extension [m] and its rate [m/s].
         """
+        if self.noise == "none":  # the true values, copied (a controller may keep them)
+            return Measurements(t=t, accel=np.array(accel, dtype=float).reshape(self.n_accel, 3),
+                                stroke=np.array(stroke, dtype=float),
+                                stroke_rate=np.array(stroke_rate, dtype=float))
         e = self._noise()
         na = 3 * self.n_accel
         nd = self.n_dampers

@@ -51,9 +51,9 @@ SERIES = ("car_body/lateral", "car_body/vertical", "car_body/roll", "car_body/pi
           "car_body/yaw", "bogie_*/lateral", "bogie_*/vertical", "bogie_*/roll",
           "bogie_*/yaw", "car_body/accel_*/*", "damper/*/voltage", "damper/*/force",
           "controller/*", "speed", "traction_force", "tire/*/normal_force",
-          # the quarter car (chapter 5)
-          "sprung/*", "unsprung/*", "suspension/*", "tire/deflection", "tire/dynamic_force",
-          "road/profile", "damper/*/stroke", "damper/*/power")
+          # the quarter car (chapter 5): its own names only, not the vehicle's
+          "sprung/*", "unsprung/*", "suspension/travel", "suspension/travel_rate",
+          "tire/deflection", "tire/dynamic_force", "road/profile", "damper/quarter_car/*")
 # presentation: arrow length per newton, 1 m per 50 kN [m/N]
 ARROW_SCALE = 1.0 / 50e3
 # presentation: arrow shaft radius and lost-contact marker radius [m]
