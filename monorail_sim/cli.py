@@ -67,8 +67,7 @@ def track(scenario: Path, out: Path, step: float, plot_path: Path | None) -> Non
         _fail(str(exc))
     if not step > 0:
         _fail(f"--step: must be > 0 m, got {step}")
-    if sc.track is None:
-        _fail(f"{scenario}: model {sc.model} has no route to export (it runs over road:)")
+    _route(sc, "track export")
     guideway = Guideway.from_scenario(sc)
     columns = export.sample(guideway, step)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -174,6 +173,7 @@ def bench(scenario: Path | None, model: str, seconds: float, repeats: int,
         sc = _load(path)
     except ScenarioError as exc:
         _fail(str(exc))
+    _route(sc, "bench")
     if model == "reduced":
         from monorail_sim.compare import bench_reduced
 
@@ -201,6 +201,7 @@ def compare(scenario: Path, out: Path | None, with_modes: bool, duration: float 
         sc = _load(scenario)
     except ScenarioError as exc:
         _fail(str(exc))
+    _route(sc, "compare (the full and the reduced model)")
     out = out if out is not None else Path("runs") / sc.name / "compare"
     result = cmp.compare(sc, out, duration=duration)
     click.echo(cmp.format_compare(result))
@@ -210,6 +211,14 @@ def compare(scenario: Path, out: Path | None, with_modes: bool, duration: float 
         click.echo(md.format_modes(found))
         (out / "modes.json").write_text(json.dumps(found, indent=2, default=float) + "\n")
         click.echo(f"wrote {out / 'modes.json'}")
+
+
+def _route(scenario, what: str) -> None:
+    """Stop unless the scenario has a route (the quarter car runs over a road)."""
+    try:
+        scenario.require_route(what)
+    except ValueError as exc:
+        _fail(str(exc))
 
 
 def _region(text: str):

@@ -107,6 +107,7 @@ class CoSimulation:
     """
 
     def __init__(self, scenario, params=None, switches: Switches = Switches()):
+        scenario.require_route("the full model")
         self.scenario = scenario
         self.params = params if params is not None else load_params(scenario.vehicle)
         self.switches = switches

@@ -44,12 +44,17 @@ def test_validate_missing_file_fails(tmp_path):
     assert "nope.yaml" in result.output
 
 
-def test_track_export_of_a_quarter_car_scenario_says_it_has_no_route(tmp_path):
+@pytest.mark.parametrize("command", [["track", "--out", "t.csv"], ["compare", "--out", "c"],
+                                     ["bench", "--seconds", "0.1"]], ids=lambda c: c[0])
+def test_route_commands_on_a_quarter_car_scenario_say_it_has_no_route(tmp_path, command):
     scenario = next(p for p in SCENARIOS if p not in ROUTE_SCENARIOS)
-    result = CliRunner().invoke(main, ["track", str(scenario), "--out", str(tmp_path / "t.csv")])
-    assert result.exit_code == 1
-    assert str(scenario) in result.output and "no route" in result.output
-    assert not (tmp_path / "t.csv").exists()
+    args = [command[0], str(scenario)] + [str(tmp_path / a) if a in ("t.csv", "c") else a
+                                          for a in command[1:]]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 1, result.output
+    assert f"{scenario}: " in result.output and "needs a route (track:)" in result.output
+    assert "Traceback" not in result.output
+    assert not any(tmp_path.iterdir())
 
 
 @pytest.mark.parametrize("scenario", ROUTE_SCENARIOS, ids=lambda p: p.stem)

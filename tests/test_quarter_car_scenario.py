@@ -185,3 +185,13 @@ def test_cli_region_is_checked_like_the_scenario_field(tmp_path):
     scenario = loads(summary["scenario_text"], "rig.yaml")
     result = run_scenario(override(scenario, {"outputs.mcap": False, "outputs.rerun": False}))[0]
     assert summary["metrics"] == compute_metrics(result.window(20.0, 30.0))
+
+
+def test_the_route_models_refuse_a_quarter_car_scenario():
+    from monorail_sim import reduced
+    from monorail_sim.cosim import CoSimulation
+
+    sc = loads(RIG.read_text(), str(RIG))
+    for make, what in ((CoSimulation, "the full model"), (reduced.run, "the reduced model")):
+        with pytest.raises(ValueError, match=f"{what} needs a route"):
+            make(sc)

@@ -410,6 +410,7 @@ def run(scenario, params=None, duration: float | None = None):
 
     if not hasattr(scenario, "track"):
         scenario = scenario_mod.load(scenario)
+    scenario.require_route("the reduced model")
     from monorail_sim.wind import Wind
 
     params = load_params(scenario.vehicle) if params is None else params

@@ -339,6 +339,13 @@ class Scenario(StrictModel):
             return self.road_stages()["bump"][1]
         return self.route_length / self.speed
 
+    def require_route(self, what: str) -> None:
+        """Raise ValueError unless the scenario has a route (``what`` needs one)."""
+        if self.track is None:
+            where = self.source_path or self.name
+            raise ValueError(f"{where}: {what} needs a route (track:); model {self.model} runs "
+                             "over a road")
+
     def road_stages(self) -> dict[str, tuple[float, float]]:
         """Quarter car: stage name -> (t_start, t_end) [s] of the road (one ``random`` stage
         on an ISO 8608 road)."""
