@@ -195,3 +195,15 @@ def test_the_route_models_refuse_a_quarter_car_scenario():
     for make, what in ((CoSimulation, "the full model"), (reduced.run, "the reduced model")):
         with pytest.raises(ValueError, match=f"{what} needs a route"):
             make(sc)
+
+
+def test_a_parameter_file_of_the_other_model_is_refused_at_validation():
+    from monorail_sim.scenario.schema import SHIPPED_VEHICLE
+
+    with pytest.raises(ScenarioError) as info:
+        _q(f"vehicle: {SHIPPED_VEHICLE}\nroad: {{profile: iso8608, class: A}}\nduration: 2.0\n")
+    assert "q.yaml:5 vehicle: not a quarter-car parameter file" in str(info.value)
+    assert "vehicle.yaml:" in str(info.value) and "unknown key" in str(info.value)
+    with pytest.raises(ScenarioError, match="vehicle: not a vehicle parameter file"):
+        loads(f"name: v\nspeed: 10.0\nvehicle: {SHIPPED_QUARTER_CAR}\n"
+              "track: {segments: [{type: straight, length: 50}]}\n", "v.yaml")

@@ -371,7 +371,9 @@ def test_roughness_dump_is_the_plain_config():
 def test_vehicle_path_resolves_against_the_scenario_folder(tmp_path):
     (tmp_path / "params").mkdir()
     vehicle = tmp_path / "params" / "car.yaml"
-    vehicle.write_text("{}\n")
+    from monorail_sim.scenario.schema import SHIPPED_VEHICLE
+
+    vehicle.write_text(SHIPPED_VEHICLE.read_text())  # a copy: the file must be a vehicle's
     path = tmp_path / "run.yaml"
     path.write_text(BASE + "vehicle: params/car.yaml\n")
     s = load(path)

@@ -7,6 +7,7 @@ Design-rule findings (thesis eq. 2.15, 2.18, and how transitions are placed) are
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from importlib import resources
@@ -43,6 +44,28 @@ def _existing(path: Path, info: ValidationInfo) -> Path:
     if not resolved.is_file():
         raise rule_error(f"file not found: {resolved}")
     return resolved
+
+
+def _check_parameter_file(path: Path, model: str) -> None:
+    """The ``vehicle`` file must read as the model's parameters (vehicle or quarter car)."""
+    try:
+        _read_parameters(path, path.stat().st_mtime_ns, model == "quarter_car")
+    except ValueError as exc:  # ParameterError: file:line key: message
+        raise rule_error(f"not a {'quarter-car' if model == 'quarter_car' else 'vehicle'}"
+                         f" parameter file: {exc}", ("vehicle",)) from None
+
+
+@functools.lru_cache(maxsize=16)
+def _read_parameters(path: Path, mtime_ns: int, quarter_car: bool) -> None:
+    # imported here: the readers pull in numpy, not needed for the rest of the schema
+    if quarter_car:
+        from monorail_sim.reduced.quarter_car import load_quarter_car
+
+        load_quarter_car(path)
+    else:
+        from monorail_sim.vehicle.params import load_params
+
+        load_params(path)
 
 
 def _check_plugin(group: str, kind: str, name: str) -> str:
@@ -384,6 +407,7 @@ class Scenario(StrictModel):
 
     @model_validator(mode="after")
     def _consistent(self, info: ValidationInfo) -> Scenario:
+        _check_parameter_file(self.vehicle, self.model)
         if self.model == "quarter_car":
             self._check_quarter_car()
         elif self.track is None:
