@@ -135,25 +135,19 @@ def run_scenario(scenario, out: Path | None = None, duration: float | None = Non
         setup = 0.0
         controller_report = {}
         result = reduced.run(scenario, duration=duration)
-        sim_time = float(result.time[-1]) if result.time.size else 0.0
-        if out is not None and (scenario.outputs.mcap or scenario.outputs.rerun):
-            from monorail_sim.record import write_result
-            from monorail_sim.track.guideway import Guideway
-
-            write_result(result, out, guideway=Guideway.from_scenario(scenario),
-                         scenario_text=getattr(scenario, "source_text", "") or "",
-                         params_text=_params_text(scenario), mcap=scenario.outputs.mcap,
-                         rerun=scenario.outputs.rerun)
     else:
         from monorail_sim.quarter_loop import run_quarter_car_scenario
 
         setup = 0.0
         result, controller_report = run_quarter_car_scenario(scenario, duration)
+    if scenario.model != "full":  # a model that returns its result: record it whole
         sim_time = float(result.time[-1]) if result.time.size else 0.0
         if out is not None and (scenario.outputs.mcap or scenario.outputs.rerun):
             from monorail_sim.record import write_result
+            from monorail_sim.track.guideway import Guideway
 
-            write_result(result, out, guideway=None,
+            write_result(result, out, guideway=(Guideway.from_scenario(scenario)
+                                                if scenario.track is not None else None),
                          scenario_text=getattr(scenario, "source_text", "") or "",
                          params_text=_params_text(scenario), mcap=scenario.outputs.mcap,
                          rerun=scenario.outputs.rerun)

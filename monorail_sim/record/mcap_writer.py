@@ -105,16 +105,15 @@ class McapRecorder:
                                     foxglove_scene.file_descriptor_set(FrameTransforms))
             self._tf = f.register_channel(TF_TOPIC, "protobuf", sid,
                                           {"bodies": json.dumps(self.body_names)})
-        if guideway is not None:  # the quarter car has no guideway and no 3-D scene
-            sid = f.register_schema(SceneUpdate.DESCRIPTOR.full_name, "protobuf",
-                                    foxglove_scene.file_descriptor_set(SceneUpdate))
-            scene_channel = f.register_channel(SCENE_TOPIC, "protobuf", sid)
         f.add_metadata(RUN_METADATA, {
             "scenario": scenario_text or "", "params": params_text or "",
             "versions": json.dumps(versions), "seed": json.dumps(meta.get("seed")),
             "meta": json.dumps(meta, default=str), "bodies": json.dumps(self.body_names),
             "channels": json.dumps(self.channel_names), "units": json.dumps(units)})
-        if guideway is not None:
+        if guideway is not None:  # the quarter car has no guideway and no 3-D scene
+            sid = f.register_schema(SceneUpdate.DESCRIPTOR.full_name, "protobuf",
+                                    foxglove_scene.file_descriptor_set(SceneUpdate))
+            scene_channel = f.register_channel(SCENE_TOPIC, "protobuf", sid)
             shapes = scene.vehicle_shapes(scene.load_vehicle_params(params_text))
             update = foxglove_scene.scene_update(guideway, shapes,
                                                  self.body_names).SerializeToString()

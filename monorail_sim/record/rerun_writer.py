@@ -186,7 +186,6 @@ class RerunRecorder:
         # the quarter car (no guideway) has no 3-D scene: nothing to draw
         self._shapes = (scene.vehicle_shapes(scene.load_vehicle_params(params_text))
                         if guideway is not None else scene.VehicleShapes())
-        self._scene = guideway is not None
         self._forces = self._force_columns()
         self._last_path_point = None
         self._lost: dict[str, bool] = {}
@@ -206,7 +205,7 @@ class RerunRecorder:
     # -- static content ---------------------------------------------------------------
     def _log_static(self, meta, guideway, scenario_text, params_text, versions) -> None:
         rec, sh = self.rec, self._shapes
-        if self._scene:
+        if guideway is not None:
             v, n, tri = scene.beam_mesh(guideway.alignment, sh.beam_width, sh.beam_depth)
             rec.log("world/guideway/beam",
                     rr.Mesh3D(vertex_positions=v, vertex_normals=n, triangle_indices=tri,

@@ -47,9 +47,7 @@ def number(value: float) -> str:
     """A value with four significant digits."""
     if value == 0:
         return "0"
-    if abs(value) >= 1e5 or abs(value) < 1e-3:
-        return f"{value:.4g}"
-    return f"{value:.4g}" if abs(value) < 1000 else f"{value:.0f}"
+    return f"{value:.0f}" if 1000 <= abs(value) < 1e5 else f"{value:.4g}"
 
 
 def cell_text(cell: Cell) -> tuple[str, str]:

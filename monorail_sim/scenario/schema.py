@@ -49,23 +49,27 @@ def _existing(path: Path, info: ValidationInfo) -> Path:
 def _check_parameter_file(path: Path, model: str) -> None:
     """The ``vehicle`` file must read as the model's parameters (vehicle or quarter car)."""
     try:
-        _read_parameters(path, path.stat().st_mtime_ns, model == "quarter_car")
+        _parameters(path, model)
     except ValueError as exc:  # ParameterError: file:line key: message
         raise rule_error(f"not a {'quarter-car' if model == 'quarter_car' else 'vehicle'}"
                          f" parameter file: {exc}", ("vehicle",)) from None
 
 
+def _parameters(path: Path, model: str):
+    """The parameters in ``path`` read as the model's (read once per file version)."""
+    return _read_parameters(path, path.stat().st_mtime_ns, model == "quarter_car")
+
+
 @functools.lru_cache(maxsize=16)
-def _read_parameters(path: Path, mtime_ns: int, quarter_car: bool) -> None:
+def _read_parameters(path: Path, mtime_ns: int, quarter_car: bool):
     # imported here: the readers pull in numpy, not needed for the rest of the schema
     if quarter_car:
         from monorail_sim.reduced.quarter_car import load_quarter_car
 
-        load_quarter_car(path)
-    else:
-        from monorail_sim.vehicle.params import load_params
+        return load_quarter_car(path)
+    from monorail_sim.vehicle.params import load_params
 
-        load_params(path)
+    return load_params(path)
 
 
 def _check_plugin(group: str, kind: str, name: str) -> str:
@@ -376,9 +380,9 @@ class Scenario(StrictModel):
             raise ValueError("road_stages: not a quarter-car scenario")
         if self.road.profile == "iso8608":
             return {"random": (0.0, float(self.duration))}
-        from monorail_sim.reduced.quarter_car import load_quarter_car, stage_times
+        from monorail_sim.reduced.quarter_car import stage_times
 
-        return stage_times(load_quarter_car(self.vehicle))
+        return stage_times(_parameters(self.vehicle, self.model))
 
     @model_validator(mode="before")
     @classmethod
