@@ -72,18 +72,17 @@ void Bushing::Evaluate(const mjModel* m, const mjData* d, mjtNum out[9],
   for (int k = 0; k < 3; ++k) midpoint[k] = 0.5 * (pt[k] + pb[k]);
 }
 
-void Bushing::Compute(const mjModel* m, mjData* d, int, int capability_bit) const {
-  mjtNum out[9], f[3], mid[3];
-  Evaluate(m, d, out, f, mid);
+void Bushing::Compute(const mjModel* m, mjData* d, int, int capability_bit) {
   if (capability_bit & mjPLUGIN_PASSIVE) {
+    mjtNum f[3], mid[3];
+    Evaluate(m, d, out_, f, mid);
     const mjtNum zero[3] = {0, 0, 0};
     const mjtNum minus[3] = {-f[0], -f[1], -f[2]};
     ApplyForce(m, d, top_body_, mid, f, zero);
     ApplyForce(m, d, bottom_body_, mid, minus, zero);
+    PublishSensor(m, d, sensor_, out_, kSensorDim);
   }
-  if ((capability_bit & mjPLUGIN_SENSOR) && sensor_ >= 0) {
-    mju_copy(d->sensordata + m->sensor_adr[sensor_], out, kSensorDim);
-  }
+  if (capability_bit & mjPLUGIN_SENSOR) PublishSensor(m, d, sensor_, out_, kSensorDim);
 }
 
 void Bushing::RegisterPlugin() {

@@ -34,12 +34,14 @@ class Bushing {
   // deflection, rate and force (3 each, bottom-body axes) and the world force and midpoint.
   void Evaluate(const mjModel* m, const mjData* d, mjtNum out[9], mjtNum force_world[3],
                 mjtNum midpoint[3]) const;
-  void Compute(const mjModel* m, mjData* d, int instance, int capability_bit) const;
+  // Passive: the forces, and the outputs kept for the sensor (PassiveSensor in plugin.h).
+  void Compute(const mjModel* m, mjData* d, int instance, int capability_bit);
 
  private:
   Bushing() = default;
   int top_site_ = -1, bottom_site_ = -1, top_body_ = -1, bottom_body_ = -1, sensor_ = -1;
   mjtNum stiffness_[3] = {0}, damping_[3] = {0}, rest_[3] = {0}, preload_[3] = {0};
+  mjtNum out_[kSensorDim] = {0};  // the outputs of the last passive compute
 };
 
 }  // namespace monorail

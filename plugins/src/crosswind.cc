@@ -162,7 +162,7 @@ void Crosswind::Compute(const mjModel* m, mjData* d, int instance, int capabilit
   if (capability_bit & mjPLUGIN_PASSIVE) {
     const mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
     const mjtNum* p = d->xipos + 3 * body_;
-    double tr[8];
+    double tr[Guideway::kProjection];
     for (int k = 0; k < kStates; ++k) next_[k] = state[k];
     for (double& o : out_) o = 0.0;
     out_[9] = state[2];
@@ -186,10 +186,9 @@ void Crosswind::Compute(const mjModel* m, mjData* d, int instance, int capabilit
         out_[3 + k] = moment[k];
       }
     }
+    PublishSensor(m, d, sensor_, out_, kSensorDim);
   }
-  if ((capability_bit & mjPLUGIN_SENSOR) && sensor_ >= 0) {
-    mju_copy(d->sensordata + m->sensor_adr[sensor_], out_, kSensorDim);
-  }
+  if (capability_bit & mjPLUGIN_SENSOR) PublishSensor(m, d, sensor_, out_, kSensorDim);
 }
 
 void Crosswind::Advance(const mjModel* m, mjData* d, int instance) const {

@@ -70,15 +70,14 @@ void Drive::Compute(const mjModel* m, mjData* d, int instance, int capability_bi
     for (int k = 0; k < kStates; ++k) next_[k] = state[k];
     out_[0] = out_[1] = 0.0;
     const mjtNum* p = d->xipos + 3 * body_;
-    double tr[8];
+    double tr[Guideway::kProjection];
     // off the route the run stops on the contact plugin's status: no traction meanwhile
     if (guideway_->Project(p[0], p[1], p[2], state[1], static_cast<int>(state[2]), tr)) {
       next_[1] = tr[0];
       next_[2] = tr[7];
-      double h = tr[3];
       // the car body is the root of its subtree: cvel's linear part is its COM velocity
       const mjtNum* v = d->cvel + 6 * body_ + 3;
-      double speed = std::cos(h) * v[0] + std::sin(h) * v[1];
+      double speed = tr[8] * v[0] + tr[9] * v[1];
       out_[0] = speed;
       if (traction_) {
         double error = target_ - speed;
@@ -88,10 +87,9 @@ void Drive::Compute(const mjModel* m, mjData* d, int instance, int capability_bi
         for (int dof : dof_) d->qfrc_passive[dof] += (force * arm_) * Sign(d->qvel[dof]);
       }
     }
+    PublishSensor(m, d, sensor_, out_, kSensorDim);
   }
-  if ((capability_bit & mjPLUGIN_SENSOR) && sensor_ >= 0) {
-    mju_copy(d->sensordata + m->sensor_adr[sensor_], out_, kSensorDim);
-  }
+  if (capability_bit & mjPLUGIN_SENSOR) PublishSensor(m, d, sensor_, out_, kSensorDim);
 }
 
 void Drive::Advance(const mjModel* m, mjData* d, int instance) const {

@@ -131,7 +131,7 @@ void Guideway::PlanePose(int k, double u, double* x, double* y, double* h) const
 }
 
 bool Guideway::Project(double px, double py, double pz, double s_guess, int k_guess,
-                       double out[8]) const {
+                       double out[kProjection]) const {
   int m = n_nodes_;
   double s_end = node(0, m - 1);
   double s = std::min(std::max(s_guess, 0.0), s_end);
@@ -178,6 +178,10 @@ bool Guideway::Project(double px, double py, double pz, double s_guess, int k_gu
   out[5] = cant;
   out[6] = node(7, k);
   out[7] = k;
+  out[8] = ch;
+  out[9] = sh;
+  out[10] = cc;
+  out[11] = sc;
   return ok;
 }
 

@@ -26,11 +26,14 @@ class Guideway {
   // beam that needs no file).
   static std::shared_ptr<const Guideway> Straight(double x0, double length);
 
+  // Values of a projection (Project's out).
+  static constexpr int kProjection = 12;
   // Project a world point: out = station s [m], y, z in the canted track frame [m],
-  // heading [rad], curvature [1/m], cant [rad], cant rate [rad/m], node index. Newton from
-  // s_guess (node k_guess). False if Newton did not converge or left the route.
+  // heading [rad], curvature [1/m], cant [rad], cant rate [rad/m], node index, and the
+  // cosine and sine of the heading and of the cant. Newton from s_guess (node k_guess).
+  // False if Newton did not converge or left the route.
   bool Project(double px, double py, double pz, double s_guess, int k_guess,
-               double out[8]) const;
+               double out[kProjection]) const;
   // Height [m] and slope dz/ds of roughness row `surface` at station s; false outside.
   bool Roughness(int surface, double s, double* h, double* g) const;
   // Plan position x, y [m] and heading at offset u into interval k.

@@ -120,7 +120,7 @@ void GuidewayContact::Compute(const mjModel* m, mjData* d, int instance, int cap
     for (int i = 0; i < n; ++i) {
       int b = body_[i];
       const mjtNum* c = d->xipos + 3 * b;
-      double tr[8];
+      double tr[Guideway::kProjection];
       const mjtNum* st = state + kStatesPerTire * i;
       double* nx_state = next_.data() + kStatesPerTire * i;
       bool ok = guideway_->Project(c[0], c[1], c[2], st[2], static_cast<int>(st[3]), tr);
@@ -134,7 +134,7 @@ void GuidewayContact::Compute(const mjModel* m, mjData* d, int instance, int cap
       }
       double s = tr[0], yc = tr[1], zc = tr[2], h = tr[3], kap = tr[4], cant = tr[5],
              cant_rate = tr[6];
-      double ch = std::cos(h), sh = std::sin(h), cc = std::cos(cant), sc = std::sin(cant);
+      double ch = tr[8], sh = tr[9], cc = tr[10], sc = tr[11];
       double t[3] = {ch, sh, 0.0};
       double ey[3] = {-sh * cc, ch * cc, sc};
       double ez[3] = {sh * sc, -ch * sc, cc};
@@ -198,8 +198,13 @@ void GuidewayContact::Compute(const mjModel* m, mjData* d, int instance, int cap
       int grp = group_[i];
       double speed = std::fabs(v_roll);
       double sig_lat = sigma_[grp][0], sig_long = sigma_[grp][1];
-      double ul = RelaxSlip(st[0], v_lat, speed / sig_lat, dt);
-      double ux = RelaxSlip(st[1], v_long, speed / sig_long, dt);
+      double ul, ux;
+      if (sig_lat == sig_long) {
+        RelaxSlips(speed / sig_lat, dt, st[0], v_lat, &ul, st[1], v_long, &ux);
+      } else {
+        ul = RelaxSlip(st[0], v_lat, speed / sig_lat, dt);
+        ux = RelaxSlip(st[1], v_long, speed / sig_long, dt);
+      }
       double alpha = std::atan(ul / sig_lat), kappa = ux / sig_long;
       TireOutput f = model_[grp]->forces(params_[grp].data(), delta, delta_rate, alpha, kappa);
       // a tire that lifts off forgets its slip (Chrono does the same)
@@ -235,10 +240,9 @@ void GuidewayContact::Compute(const mjModel* m, mjData* d, int instance, int cap
       }
     }
     out[kBlocks * n] = status_;
+    PublishSensor(m, d, sensor_, out, kBlocks * n + 1);
   }
-  if ((capability_bit & mjPLUGIN_SENSOR) && sensor_ >= 0) {
-    mju_copy(d->sensordata + m->sensor_adr[sensor_], out, kBlocks * n + 1);
-  }
+  if (capability_bit & mjPLUGIN_SENSOR) PublishSensor(m, d, sensor_, out, kBlocks * n + 1);
 }
 
 void GuidewayContact::Advance(const mjModel* m, mjData* d, int instance) const {

@@ -125,8 +125,18 @@ MRDamper::Params MRDamper::MakeParams(Model model, const double v[kNumbers]) {
   return p;
 }
 
-double MRDamper::Step(const Params& p, const double s[kStateDim], double x, double xd,
-                      double v, double dt, double out[kStateDim]) {
+MRDamper::Decays MRDamper::MakeDecays(const Params& p, double dt) {
+  Decays k;
+  k.dt = dt;
+  double tau_e = p.inductance / p.resistance;
+  k.coil_rise = tau_e > 0.0 ? -std::expm1(-dt / tau_e) : 1.0;
+  k.lag = p.tau > 0.0 ? std::exp(-dt / p.tau) : 0.0;
+  return k;
+}
+
+double MRDamper::Step(const Params& p, const Decays& k, const double s[kStateDim], double x,
+                      double xd, double v, double out[kStateDim]) {
+  const double dt = k.dt;
   for (int k = 0; k < kStateDim; ++k) out[k] = s[k];
   // clip the command (a non-finite one is 0 V); every clipped step is counted
   double vc = std::isfinite(v) ? std::min(std::max(v, 0.0), p.v_max) : 0.0;
@@ -136,7 +146,7 @@ double MRDamper::Step(const Params& p, const double s[kStateDim], double x, doub
   double i_inf = vc / p.resistance;
   double current = s[kCurrent];
   if (tau_e > 0.0) {
-    double rise = -std::expm1(-dt / tau_e);
+    double rise = k.coil_rise;
     out[kEnergy] += vc * (i_inf * dt + (current - i_inf) * tau_e * rise);
     current = i_inf + (current - i_inf) * (1.0 - rise);
   } else {
@@ -148,7 +158,7 @@ double MRDamper::Step(const Params& p, const double s[kStateDim], double x, doub
 
   if (p.model == kLuGre) {
     // voltage lag (eq. 3.3) and the exact z update of eq. 2.7 (lugre.z_update)
-    double decay = p.tau > 0.0 ? std::exp(-dt / p.tau) : 0.0;
+    double decay = k.lag;
     double va = vc + (s[kVoltage] - vc) * decay;
     double rise = -std::expm1(-p.a0 * std::fabs(xd) * dt);
     double z = s[kZ] + (Sign(xd) / p.a0 - s[kZ]) * rise;
@@ -275,25 +285,37 @@ bool MRDamper::Removed(const mjModel* m) const {
   return group >= 0 && group <= 30 && (m->opt.disableactuator & (1 << group));
 }
 
+double MRDamper::Evaluate(const mjModel* m, const mjData* d, int instance) const {
+  const mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
+  double in[3 + kStateDim] = {d->actuator_length[actuator_] - p_.installed_length,
+                              d->actuator_velocity[actuator_], d->ctrl[actuator_]};
+  for (int j = 0; j < kStateDim; ++j) in[3 + j] = state[j];
+  if (decays_.dt != m->opt.timestep) {
+    decays_ = MakeDecays(p_, m->opt.timestep);
+    kept_ = false;
+  }
+  bool same = kept_;
+  for (int j = 0; same && j < 3 + kStateDim; ++j) same = in[j] == inputs_[j];
+  if (!same) {
+    force_ = Step(p_, decays_, state, in[0], in[1], in[2], next_);
+    for (int j = 0; j < 3 + kStateDim; ++j) inputs_[j] = in[j];
+    kept_ = true;
+  }
+  return force_;
+}
+
 void MRDamper::Compute(const mjModel* m, mjData* d, int instance) const {
   if (Removed(m)) {
     d->actuator_force[actuator_] = 0.0;
     return;
   }
-  double next[kStateDim];
-  const mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
-  d->actuator_force[actuator_] =
-      Step(p_, state, d->actuator_length[actuator_] - p_.installed_length,
-           d->actuator_velocity[actuator_], d->ctrl[actuator_], m->opt.timestep, next);
+  d->actuator_force[actuator_] = Evaluate(m, d, instance);
 }
 
 void MRDamper::Advance(const mjModel* m, mjData* d, int instance) const {
   if (Removed(m)) return;
-  mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
-  double next[kStateDim];
-  Step(p_, state, d->actuator_length[actuator_] - p_.installed_length,
-       d->actuator_velocity[actuator_], d->ctrl[actuator_], m->opt.timestep, next);
-  mju_copy(state, next, kStateDim);
+  Evaluate(m, d, instance);
+  mju_copy(d->plugin_state + m->plugin_stateadr[instance], next_, kStateDim);
 }
 
 void MRDamper::RegisterPlugin() {
@@ -340,10 +362,11 @@ extern "C" __attribute__((visibility("default"))) int monorail_mr_damper_step(
   }
   MRDamper::Params p = MRDamper::MakeParams(
       model == 1 ? MRDamper::kBoucWen : MRDamper::kLuGre, values);
+  MRDamper::Decays decays = MRDamper::MakeDecays(p, dt);
   for (int i = 0; i < n; ++i) {
     double* s = state + MRDamper::kStateDim * i;
     double next[MRDamper::kStateDim];
-    force[i] = MRDamper::Step(p, s, stroke[i], rate[i], voltage[i], dt, next);
+    force[i] = MRDamper::Step(p, decays, s, stroke[i], rate[i], voltage[i], next);
     for (int k = 0; k < MRDamper::kStateDim; ++k) s[k] = next[k];
   }
   return -1;

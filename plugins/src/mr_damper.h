@@ -76,11 +76,18 @@ class MRDamper {
   static std::unique_ptr<MRDamper> Create(const mjModel* m, int instance);
   static void RegisterPlugin();
 
-  // One step of length dt from `state` (not modified) with the stroke x [m], its rate xd
+  // The factors of a step of length dt that do not depend on the state: the coil's
+  // -expm1(-dt L/R) and the voltage lag's exp(-dt / tau).
+  struct Decays {
+    double dt = -1, coil_rise = 0, lag = 0;
+  };
+  static Decays MakeDecays(const Params& p, double dt);
+
+  // One step of length k.dt from `state` (not modified) with the stroke x [m], its rate xd
   // [m/s] and the raw command v [V]: the new state in `next`, the push-apart force [N]
   // returned. Pure.
-  static double Step(const Params& p, const double state[kStateDim], double x, double xd,
-                     double v, double dt, double next[kStateDim]);
+  static double Step(const Params& p, const Decays& k, const double state[kStateDim],
+                     double x, double xd, double v, double next[kStateDim]);
 
   void Compute(const mjModel* m, mjData* d, int instance) const;
   void Advance(const mjModel* m, mjData* d, int instance) const;
@@ -88,8 +95,14 @@ class MRDamper {
  private:
   MRDamper() = default;
   bool Removed(const mjModel* m) const;
+  // The step from the inputs and state in d: `compute` keeps it, `advance` (the same
+  // inputs, the same state) takes the kept one instead of repeating it.
+  double Evaluate(const mjModel* m, const mjData* d, int instance) const;
   Params p_;
   int actuator_ = -1;
+  mutable Decays decays_;
+  mutable double inputs_[3 + kStateDim] = {0}, next_[kStateDim] = {0}, force_ = 0;
+  mutable bool kept_ = false;
 };
 
 }  // namespace monorail

@@ -18,16 +18,22 @@
 
 namespace monorail {
 
-// The descriptor of a passive-force + sensor plugin T (velocity stage), its attributes
-// listed once; nstate and nsensordata are T's constants kStates and kSensorDim (a plugin
-// whose sizes depend on its configuration sets its own afterwards).
+// The descriptor of a passive-force + sensor plugin T, its attributes listed once; nstate
+// and nsensordata are T's constants kStates and kSensorDim (a plugin whose sizes depend on
+// its configuration sets its own afterwards).
+//
+// The outputs are computed with the passive forces (mj_passive, velocity stage) and written
+// to d->sensordata there (PublishSensor), so a reader between mj_step1 and mj_step2 sees
+// this step's values. The sensor stage is the acceleration stage, where the sensor call
+// writes the same values again: a velocity-stage plugin sensor would make MuJoCo compute
+// mj_subtreeVel every step (0.5 us of a 13 us step), which none of ours reads.
 template <class T, size_t N>
 mjpPlugin PassiveSensor(const char* const (&attributes)[N]) {
   mjpPlugin plugin;
   mjp_defaultPlugin(&plugin);
   plugin.name = T::kName;
   plugin.capabilityflags |= mjPLUGIN_PASSIVE | mjPLUGIN_SENSOR;
-  plugin.needstage = mjSTAGE_VEL;
+  plugin.needstage = mjSTAGE_ACC;
   plugin.nattribute = static_cast<int>(N);
   plugin.attributes = attributes;
   return plugin;
@@ -44,6 +50,11 @@ void FixedSizes(mjpPlugin* plugin) {
 // so that the step's compute sees the states of its start).
 inline void StoreState(const mjModel* m, mjData* d, int instance, const mjtNum* next, int n) {
   mju_copy(d->plugin_state + m->plugin_stateadr[instance], next, n);
+}
+
+// Copy a plugin's n outputs into the sensordata of its sensor (none: sensor < 0).
+inline void PublishSensor(const mjModel* m, mjData* d, int sensor, const mjtNum* out, int n) {
+  if (sensor >= 0) mju_copy(d->sensordata + m->sensor_adr[sensor], out, n);
 }
 
 template <class T>

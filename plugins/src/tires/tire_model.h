@@ -57,6 +57,21 @@ inline double RelaxSlip(double u, double v_slip, double rate, double dt) {
   return u + v_slip * dt;
 }
 
+// RelaxSlip of two slips at one rate (a tire's lateral and longitudinal slip when their
+// relaxation lengths agree): the same numbers, one exp and one expm1 for both.
+inline void RelaxSlips(double rate, double dt, double u1, double v1, double* out1, double u2,
+                       double v2, double* out2) {
+  double x = rate * dt;
+  if (x > 0.0) {
+    double e = std::exp(-x), q = -std::expm1(-x) / x;
+    *out1 = u1 * e + v1 * dt * q;
+    *out2 = u2 * e + v2 * dt * q;
+  } else {
+    *out1 = u1 + v1 * dt;
+    *out2 = u2 + v2 * dt;
+  }
+}
+
 inline double Sign(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
 
 }  // namespace monorail
