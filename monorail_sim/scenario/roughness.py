@@ -20,9 +20,9 @@ _ACCEPTS = {
     "none": set(),
 }
 
-# Memory of one sinusoid while the profile is tabulated (Roughness.tabulate: three blocks of
-# 512 nodes x N complex values, 3 x 512 x 16 B = 24.6 kB, and the 6 x N draws); measured with
-# tracemalloc: 28-31 kB per component on the 700 m routes of chapter 6, so 32 kB.
+# Memory of one sinusoid while the profile is tabulated (Roughness.tabulate: the cos and sin
+# of a block of 512 nodes, 8 kB, and 256 block starts' coefficients, 14 kB, and the 6 x N
+# draws): at most 32 kB.
 BYTES_PER_COMPONENT = 32_000
 # Most sinusoids per surface: 0.64 GB of tabulation, ten times the default 2000. Ten lines in
 # the half-power band of a mode need N >= 5 ln(n_max/n_min)/zeta (roughness module): 20 000

@@ -84,6 +84,11 @@ DEFAULT_BAND = (0.01, 10.0)
 DEFAULT_COMPONENTS = 2000
 # Elements of one temporary (points x components) array: 512 kB stays in cache.
 _CHUNK = 1 << 16
+# Blocks of 512 nodes tabulated by one matrix product: its operands take 8 kB (the
+# cos/sin of a block) + 14 kB (256 block starts) per component (scenario.roughness).
+_BLOCK_GROUP = 256
+# The last table tabulated, by its roughness and grid (Roughness.tabulate).
+_TABLES: dict = {}
 
 
 def _real(value, name, low=None, strict=False):
@@ -438,8 +443,10 @@ class Roughness:
         """Tabulate all surfaces on a uniform grid over [start, start + length].
 
         Node values and slopes are the exact sums, computed by factoring
-        exp(i 2 pi n (s_b + j ds)) over blocks of nodes (one matrix product
-        per block group instead of one cosine per node and component).
+        exp(i 2 pi n (s_b + j ds)) over blocks of nodes: per surface one real matrix
+        product gives the heights and slopes of every block (instead of one cosine per
+        node and component). A table is kept for the next call with the same roughness
+        and grid (the runs of a sweep share it; it is read-only).
 
         Parameters
         ----------
@@ -455,22 +462,42 @@ class Roughness:
         if not math.isfinite(start):
             raise ValueError(f"start: must be a finite station in m, got {start}")
         ds = _real(ds, "ds", 0.0, True)
+        key = (self.seed, self.n_components, self.band, tuple(self._psd.items()), length,
+               ds, start)
+        table = _TABLES.get(key)
+        if table is None:
+            table = self._tabulate(length, ds, start)
+            _TABLES.clear()  # one table kept: a sweep's runs share their roughness
+            _TABLES[key] = table
+        return table
+
+    def _tabulate(self, length: float, ds: float, start: float) -> RoughnessTable:
         count = math.ceil(length / ds) + 1
         block = min(count, 512)
         blocks = -(-count // block)
         z = np.zeros((len(SURFACES), blocks * block))
         dz = np.zeros_like(z)
+        n = self.n_components
         for k in range(len(SURFACES)):
             if not self._a[k].any():
                 continue
             w = 2.0 * np.pi * self._n[k]
-            inner = np.exp(1j * np.outer(ds * np.arange(block), w)).T.copy()
-            for b0 in range(0, blocks, 512):
-                starts = start + ds * block * np.arange(b0, min(b0 + 512, blocks))
-                c = self._a[k] * np.exp(1j * (np.outer(starts, w) + self._psi[k]))
-                rows = slice(b0 * block, b0 * block + c.shape[0] * block)
-                z[k, rows] = (c @ inner).real.ravel()
-                dz[k, rows] = ((c * (1j * w)) @ inner).real.ravel()
+            # exp(i w j ds) of the nodes j of a block, as a real [cos; sin] (2N, block)
+            inner = np.outer(w, ds * np.arange(block))
+            inner = np.concatenate([np.cos(inner), np.sin(inner)])
+            for b0 in range(0, blocks, _BLOCK_GROUP):
+                starts = start + ds * block * np.arange(b0, min(b0 + _BLOCK_GROUP, blocks))
+                phase = np.outer(starts, w) + self._psi[k]
+                cr, ci = self._a[k] * np.cos(phase), self._a[k] * np.sin(phase)
+                nb = starts.size
+                # Re(c e) = cr cos - ci sin; the slope's c i w: Re = -w (ci cos + cr sin)
+                lhs = np.empty((2 * nb, 2 * n))
+                lhs[:nb, :n], lhs[:nb, n:] = cr, -ci
+                lhs[nb:, :n], lhs[nb:, n:] = -w * ci, -w * cr
+                out = lhs @ inner
+                rows = slice(b0 * block, (b0 + nb) * block)
+                z[k, rows] = out[:nb].ravel()
+                dz[k, rows] = out[nb:].ravel()
         return RoughnessTable(SURFACES, start, ds, z[:, :count], dz[:, :count])
 
     def _index(self, surface):
