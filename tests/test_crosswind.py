@@ -51,7 +51,7 @@ def track(tmp_path_factory):
     path = guideway_file.write(tmp_path_factory.mktemp("gw") / "curve.guideway", tab,
                                track_kernels.GX, track_kernels.GW, z, z, 0.0,
                                alignment.length)
-    return SimpleNamespace(path=path, tab=tab, length=alignment.length)
+    return SimpleNamespace(path=path, alignment=alignment, length=alignment.length)
 
 
 def _wind(speed=6.0, direction=70.0, gust=True, table=None, include_vehicle_speed=True):
@@ -90,9 +90,8 @@ def _random_state(rng, m, d, track):
 
 
 def _plan(track, s):
-    k = track_kernels.locate(track.tab, s, 0)
-    return track_kernels.plane_pose(track.tab, k, s - track.tab[0, k], track_kernels.GX,
-                                    track_kernels.GW)
+    st = track.alignment.evaluate(s)
+    return st.x[0], st.y[0], st.heading[0]
 
 
 @pytest.mark.parametrize("gust, include_vehicle_speed", [(True, True), (False, True),
@@ -102,17 +101,14 @@ def test_loads_match_the_numpy_reference_on_random_states(track, gust, include_v
     m = _model(wind.plugin_config(track.path, RUN_START))
     d = mujoco.MjData(m)
     rng = np.random.default_rng(12)
-    work = np.zeros(8)
     for _ in range(200):
         s = _random_state(rng, m, d, track)
         mujoco.mj_forward(m, d)
-        p = d.xipos[1]
-        work[7] = 0
-        assert track_kernels.project(track.tab, p[0], p[1], p[2], s, track_kernels.GX,
-                                     track_kernels.GW, work)
+        station = track.alignment.project(d.xipos[1:2], s_guess=[s])[0]
+        heading = track.alignment.evaluate(station).heading[0]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", AeroCoverageWarning)
-            f, mo = wind.force_moment(d.time - RUN_START, work[3], d.cvel[1, 3:], d.xmat[1])
+            f, mo = wind.force_moment(d.time - RUN_START, heading, d.cvel[1, 3:], d.xmat[1])
         out = d.sensordata
         scale = np.abs(np.r_[f, mo]).max()
         np.testing.assert_allclose(out[:3], f, rtol=1e-9, atol=1e-9 * scale)

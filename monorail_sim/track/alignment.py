@@ -12,8 +12,8 @@ Inside a segment curvature and cant angle are linear in station, so the heading 
 quadratic and the clothoid is exact (not the truncated series of eq. 2.14). The geometry is
 held in a node table (`NodeTable`) with a node at every segment joint and at most
 `NODE_SPACING` apart; inside a node interval the position is the node position plus the
-integral of (cos, sin) of the heading, by Gauss-Legendre quadrature (`plane_pose`). A numba
-kernel can evaluate the same table with the same rule.
+integral of (cos, sin) of the heading, by Gauss-Legendre quadrature (`plane_pose`). The
+engine plugins evaluate the same table with the same rule (``plugins/src/guideway.cc``).
 """
 
 from __future__ import annotations

@@ -211,7 +211,7 @@ class RoughnessTable:
 
     Node j of row k holds surface ``names[k]`` at s = s0 + j ds. ``z`` and
     ``dzds`` are C-contiguous, read-only float64 arrays of shape
-    (6, n_nodes), ready for a numba kernel.
+    (6, n_nodes), as the guideway file gives them to the engine plugins.
 
     Parameters
     ----------

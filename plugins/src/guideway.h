@@ -1,7 +1,7 @@
 // The analytic guideway of a scenario, read from the file the Python side writes
 // (monorail_sim/track/guideway_file.py): alignment nodes with cant and warp, the
 // Gauss-Legendre rule of the clothoid quadrature, and the roughness tables of the six beam
-// surfaces. The same rules as monorail_sim/track/kernels.py, operation for operation.
+// surfaces. The same rules as monorail_sim/track/alignment.py and roughness.py.
 //
 // Frames: world z up; track frame at station s: x along the track, y to the left, z up,
 // canted by the signed cant angle (roll about x, positive raising the left side).

@@ -7,7 +7,7 @@
 // and the slip velocities; relax the slips (first order, exact update, finite at
 // standstill; states in plugin_state); call the group's tire model; apply the force
 // Fn n + Fx x + Fy y at the contact point and the aligning moment Mz n to the wheel body.
-// The same arithmetic as monorail_sim/contact.py and tires/kernels.py.
+// The same arithmetic as monorail_sim/contact.py and the tire models of monorail_sim/tires/.
 //
 // Contact frame: n the surface's outward normal (from the beam into the tire), x the
 // rolling direction (along the travel direction), y = n x x.
