@@ -3,7 +3,7 @@
 The file is read front to back as a stream of records (no summary, footer or index is
 needed), so a file cut by a killed process gives back every chunk completed before the
 cut. Records are parsed with the ``mcap`` package's record classes; the messages inside
-chunks are located with a compiled scan and decoded per topic in one numpy operation
+chunks are located by one pass over their lengths and decoded per topic in one numpy operation
 (:mod:`monorail_sim.record.topics`).
 """
 
@@ -22,7 +22,6 @@ import numpy as np
 from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, Metadata, Schema, Statistics
-from numba import njit
 
 from monorail_sim.record.mcap_file import MAGIC
 from monorail_sim.record.mcap_writer import RUN_METADATA, STATUS_METADATA, TF_TOPIC
@@ -39,24 +38,24 @@ class DamagedRecordingWarning(UserWarning):
     """An MCAP recording was cut or damaged: only the part before the damage is read."""
 
 
-@njit(cache=True)
-def _walk(buf, start, end):  # pragma: no cover - compiled
-    """Offsets and lengths of the complete records in buf[start:end]."""
-    n_max = (end - start) // 9 + 1
-    offsets = np.empty(n_max, np.int64)
-    lengths = np.empty(n_max, np.int64)
-    n, pos = 0, start
+_LENGTH = struct.Struct("<Q").unpack_from
+
+
+def _walk(buf, start, end):
+    """Offsets and lengths of the complete records in buf[start:end] (the records are
+    a chain of opcode, length, body: read one length after the other)."""
+    view = memoryview(buf)
+    offsets, lengths = [], []
+    pos = start
     while pos + 9 <= end:
-        length = np.int64(0)
-        for b in range(8):
-            length |= np.int64(buf[pos + 1 + b]) << (8 * b)
-        if length < 0 or pos + 9 + length > end:
+        (length,) = _LENGTH(view, pos + 1)
+        if length >= 1 << 63 or pos + 9 + length > end:
             break
-        offsets[n] = pos
-        lengths[n] = length
-        n += 1
+        offsets.append(pos)
+        lengths.append(length)
         pos += 9 + length
-    return offsets[:n], lengths[:n]
+    view.release()
+    return np.array(offsets, np.int64), np.array(lengths, np.int64)
 
 
 def _gather(buf: np.ndarray, starts: np.ndarray, size: int) -> np.ndarray:
