@@ -121,12 +121,12 @@ MuJoCo has computed an acceleration) and the loops initialise again on the secon
 
 from __future__ import annotations
 
+import ctypes
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
 
 import numpy as np
-from numba import njit
 from scipy.linalg import expm
 
 from controllers.base import Controller, Design, Measurements
@@ -256,7 +256,6 @@ _NSTATE = 12
  _VMAX) = range(14)
 
 
-@njit(cache=True)
 def _filter_rate(s, sd, eps, K1, m1, m2):
     """h of eq. 4.15-4.16 and its time derivative."""
     out = abs(s) - m1
@@ -289,112 +288,21 @@ def filter_rate(stroke: float, stroke_rate: float, params: BLFParams) -> tuple[f
     return _filter_rate(float(stroke), float(stroke_rate), p.epsilon, p.K1, p.m1, p.m2)
 
 
-@njit(cache=True)
-def _step(init, a, S, Sd, c, est, lo, hi, gain, q, Ad, Bd, cq, st, cnt, v_out):
-    """One sample of every loop, in place (see the module docstring)."""
-    n, ne = est.shape
-    order = q.shape[2]
-    dt, a0, m1 = c[_DT], c[_A0], c[_M1]
-    qn = np.empty(order)
-    reg = np.empty(ne)
-    for i in range(n):
-        ai, si, sdi = a[i], S[i], Sd[i]
-        if init:
-            # at rest: filters steady for the reading, the constant term such that the
-            # model predicts it
-            for f in range(2):
-                for j in range(order):
-                    q[i, f, j] = 0.0
-            q[i, 0, 0] = ai / cq[i, 0]
-            q[i, 1, 0] = sdi / cq[i, 0]
-            est[i, 2] = min(max(ai + est[i, 0] * si + est[i, 1] * sdi, lo[i, 2]), hi[i, 2])
-            st[i, _Z1], st[i, _APREV], st[i, _RATE], st[i, _ZBAR2] = si, ai, sdi, 0.0
-            for j in range(3):
-                st[i, _ZETA + j] = 0.0
-        else:
-            # -- identification over the interval that just ended ---------------------
-            rp = st[i, _RATE]
-            lam = a0 * abs(rp)
-            rise = -math.expm1(-lam * dt)
-            frac = rise / lam if lam > 0.0 else dt
-            sg = 1.0 if rp > 0.0 else (-1.0 if rp < 0.0 else 0.0)
-            zh = st[i, _ZHAT] + (sg / a0 - st[i, _ZHAT]) * rise          # eq. 4.32
-            st[i, _ZHAT] = zh
-            va = st[i, _V] + (st[i, _VAPP] - st[i, _V]) * c[_LAG]
-            st[i, _VAPP] = va
-            zb = st[i, _ZBAR2]
-            drive = (-zb, -va * zb, abs(rp) * zb)                         # eq. 4.40, h = -1
-            for j in range(3):
-                zj = st[i, _ZETA + j] * (1.0 - rise) + drive[j] * frac
-                st[i, _ZETA + j] = min(max(zj, -2.0 / a0), 2.0 / a0)
-            reg[0], reg[1], reg[2] = -si, -sdi, 1.0
-            reg[3] = -(zh + st[i, _ZETA])
-            reg[4] = -va * (zh + st[i, _ZETA + 1])
-            reg[5] = abs(rp) * (zh + st[i, _ZETA + 2])
-            reg[6], reg[7] = -rp, -rp * va
-            pred = 0.0
-            for j in range(ne):
-                pred += reg[j] * est[i, j]
-            zb = c[_DECAY2] * zb + c[_GAIN2] * (ai - pred)                # prediction error
-            st[i, _ZBAR2] = zb
-            for j in range(ne):                                            # eq. 4.38
-                e = est[i, j] + gain[j] * reg[j] * zb
-                est[i, j] = min(max(e, lo[i, j]), hi[i, j])
-        # -- control at this sample ----------------------------------------------------
-        # complementary velocity of the upper end: integrated acceleration above the
-        # crossover, stroke rate below it (trapezoidal input over the interval)
-        for f in range(2):
-            u = 0.5 * (ai + st[i, _APREV]) if f == 0 else 0.5 * (sdi + st[i, _RATE])
-            for j in range(order):
-                acc = Bd[i, j] * u
-                for k in range(order):
-                    acc += Ad[i, j, k] * q[i, f, k]
-                qn[j] = acc
-            for j in range(order):
-                q[i, f, j] = qn[j]
-        st[i, _APREV] = ai
-        low = 0.0
-        corr = 0.0
-        for j in range(order):
-            low += cq[i, j] * q[i, 1, j]
-            corr -= cq[i, j] * q[i, 0, j]
-        for j in range(order - 1):
-            corr += cq[i, j] * q[i, 1, j + 1]
-        corr += cq[i, order - 1] * (sdi - low)
-        x2 = q[i, 0, order - 1] + low
-        h, hdot = _filter_rate(si, sdi, c[_EPS], c[_K1], m1, c[_M2])      # eq. 4.15-4.16
-        z1 = st[i, _Z1]
-        if not init:
-            z1 += (h * (si - z1) + x2) * (-math.expm1(-h * dt) / h)       # eq. 4.17
-            st[i, _Z1] = z1
-        lim = (1.0 - c[_MARGIN]) * m1
-        zc = min(max(z1, -lim), lim)
-        room = m1 * m1 - zc * zc
-        z1dot = x2 - h * (z1 - si)
-        alpha = h * (z1 - si) - c[_KAPPA1] * zc * room                    # eq. 4.21
-        alpha_dot = hdot * (z1 - si) + h * (z1dot - sdi)
-        if abs(z1) < lim:
-            alpha_dot -= c[_KAPPA1] * (m1 * m1 - 3.0 * zc * zc) * z1dot
-        z2 = x2 - alpha                                                   # eq. 4.18
-        model = -est[i, 0] * si - est[i, 1] * sdi + est[i, 2] + corr
-        force = model - alpha_dot + c[_KAPPA2] * z2 + c[_MU] * zc / room  # eq. 4.28
-        zh = st[i, _ZHAT]
-        base = (est[i, 3] * (zh + st[i, _ZETA]) + est[i, 6] * sdi
-                - est[i, 5] * abs(sdi) * (zh + st[i, _ZETA + 2]))
-        slope = est[i, 4] * (zh + st[i, _ZETA + 1]) + est[i, 7] * sdi
-        if slope != 0.0:
-            v_raw = (force - base) / slope                                # eq. 4.29
-            v = min(max(v_raw, 0.0), c[_VMAX])
-            clipped = v != v_raw
-        else:
-            v = 0.0
-            clipped = force != base
-        if clipped or force * sdi < 0.0:
-            cnt[i, 1] += 1
-        if abs(si) >= m1:
-            cnt[i, 0] += 1
-        st[i, _V], st[i, _RATE], st[i, _Z2], st[i, _FDES] = v, sdi, z2, force
-        v_out[i] = v
+def _kernel():
+    """The compiled sample of every loop (``plugins/src/blf.cc``: the same arithmetic as
+    the equations of the module docstring, operation for operation), loaded once."""
+    global _STEP
+    if _STEP is None:
+        from monorail_plugins import load
+
+        fn = load().monorail_blf_step
+        fn.restype = ctypes.c_int
+        fn.argtypes = [ctypes.c_int] * 4 + [ctypes.c_void_p] * 17
+        _STEP = fn
+    return _STEP
+
+
+_STEP = None
 
 
 @dataclass(frozen=True)
@@ -550,7 +458,21 @@ class BLF(Controller):
         self.st = np.zeros((n, _NSTATE))
         self.cnt = np.zeros((n, 2), dtype=np.int64)
         self.v_out = np.zeros(n)
+        # this sample's readings (acceleration, stroke, rate) and the logged values, in
+        # buffers the kernel reads and writes in place
+        self._inputs = np.zeros((3, n))
+        self._accel_index = self.rows * 3 + self.axes
+        self._log = np.zeros(n * (len(ESTIMATES) + len(STATES)) + 1)
         self.samples = 0
+        self._log_rows()
+        arrays = (self._inputs[0], self._inputs[1], self._inputs[2], self.c, self.est,
+                  self.lo, self.hi, self.gain, self.q, self.Ad, self.Bd, self.cq, self.st,
+                  self.cnt, self.v_out, self.mass, self._log)
+        for arr in arrays:
+            if not arr.flags.c_contiguous:
+                raise RuntimeError("BLF: the kernel's arrays must be C-contiguous")
+        self._args = (n, len(ESTIMATES), N) + tuple(arr.ctypes.data for arr in arrays)
+        self._kernel = _kernel()
         self._first_zero = False
         self._keys = [f"{lp.name}/{k}" for lp in loops for k, _ in ESTIMATES + STATES]
         self._keys.append("samples")
@@ -563,15 +485,16 @@ class BLF(Controller):
         meas : Measurements
             Accelerometers (car-body axes), strokes and stroke rates.
         """
-        a = meas.accel[self.rows, self.axes]
+        inputs = self._inputs
+        np.take(meas.accel, self._accel_index, out=inputs[0])
+        inputs[1], inputs[2] = meas.stroke, meas.stroke_rate
         init = self.samples == 0 or (self.samples == 1 and self._first_zero)
-        _step(init, a, np.ascontiguousarray(meas.stroke, dtype=float),
-              np.ascontiguousarray(meas.stroke_rate, dtype=float), self.c, self.est, self.lo,
-              self.hi, self.gain, self.q, self.Ad, self.Bd, self.cq, self.st, self.cnt,
-              self.v_out)
+        if self._kernel(init, *self._args) != 0:
+            raise RuntimeError("BLF: the velocity filter's order is beyond the kernel's")
         if self.samples == 0:
             self._first_zero = not np.any(meas.accel)
         self.samples += 1
+        self._log[-1] = self.samples
         return self.v_out.copy()
 
     def internal_state(self) -> dict[str, float]:
@@ -589,14 +512,17 @@ class BLF(Controller):
 
     def internal_values(self, out: np.ndarray) -> None:
         """The logged states' values into ``out`` (:meth:`internal_state`'s order)."""
-        st, n = self.st, self.est.shape[0]
-        rows = out[:-1].reshape(n, -1)
-        ne = self.est.shape[1]
+        out[:] = self._log  # the kernel writes them with every sample
+
+    def _log_rows(self) -> None:
+        """The logged values of the states as they are (after :meth:`reset`)."""
+        st, n, ne = self.st, self.est.shape[0], self.est.shape[1]
+        rows = self._log[:-1].reshape(n, -1)
         rows[:, :ne] = self.est
         rows[:, ne:ne + 3] = st[:, [_ZHAT, _Z1, _Z2]]
         rows[:, ne + 3] = -st[:, _FDES] * self.mass
         rows[:, ne + 4:] = self.cnt
-        out[-1] = self.samples
+        self._log[-1] = self.samples
 
     def state_units(self) -> dict[str, str]:
         """SI unit of each logged state."""
