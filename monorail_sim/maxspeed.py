@@ -72,27 +72,50 @@ def route_yaml(radius: float, cant: float, speed: float, preload: float,
 
 def loses_contact(radius: float, cant: float, speed: float, preload: float,
                   transition: float) -> bool:
-    """True if a stabilizing tire loses its load while its bogie is on the circle."""
+    """True if a stabilizing tire loses its load while its bogie is on the circle.
+
+    The run stops at the first such sample (:class:`_ContactWatch`): what comes after it
+    cannot change the answer.
+    """
     from monorail_sim.cosim import CoSimulation, DivergenceError
     from monorail_sim.scenario import loads
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         sc = loads(route_yaml(radius, cant, speed, preload, transition), "max-speed.yaml")
+    start = LEAD + transition
+    sim = CoSimulation(sc)
+    watch = _ContactWatch(sim, start, start + CIRCLE - END_MARGIN)
     try:
-        r = CoSimulation(sc).run()
+        sim.run(sinks=[watch])
     except DivergenceError:
         return True  # derailed: certainly lost contact
-    start = LEAD + transition
-    end = start + CIRCLE - END_MARGIN
-    for bogie in ("bogie_front", "bogie_rear"):
-        st = r[f"{bogie}/station"]
-        on_circle = (st >= start) & (st <= end)
-        for side in ("L", "R"):
-            fn = r[f"tire/{bogie}/stab_{side}/normal_force"][on_circle]
+    return watch.lost
+
+
+class _ContactWatch:
+    """A recorder of :meth:`CoSimulation.run` that looks for a stabilizing tire without
+    load while its bogie is on the circle (stations ``start`` to ``end`` [m]), and stops
+    the run when it finds one."""
+
+    def __init__(self, sim, start: float, end: float) -> None:
+        column = {name: i for i, name in enumerate(sim.channels()[0])}
+        self.sim, self.start, self.end = sim, start, end
+        self.checks = [(column[f"{bogie}/station"],
+                        [column[f"tire/{bogie}/stab_{side}/normal_force"] for side in "LR"])
+                       for bogie in ("bogie_front", "bogie_rear")]
+        self.lost = False
+
+    def write_samples(self, time, rows) -> None:
+        for station, forces in self.checks:
+            st = rows[:, station]
+            fn = rows[(st >= self.start) & (st <= self.end)][:, forces]
             if fn.size and np.min(fn) <= 0.0:
-                return True
-    return False
+                self.lost = True
+                self.sim.stop_requested = True
+
+    def write_poses(self, time, pos, quat) -> None:
+        pass
 
 
 def transition_length(radius: float, speed: float) -> float:

@@ -7,6 +7,7 @@ module for a name and gets back the class, or an error that lists what is instal
 
 from __future__ import annotations
 
+from functools import cache
 from importlib.metadata import entry_points
 
 TIRE_MODELS = "monorail_sim.tire_models"
@@ -20,9 +21,16 @@ class UnknownPluginError(LookupError):
     """A plugin name that no installed package provides."""
 
 
+@cache
+def _installed(group: str) -> dict:
+    """The entry points of a group by name, read once a process (a scan of every installed
+    distribution's metadata takes 10-30 ms; a run asks for several plugins)."""
+    return {ep.name: ep for ep in entry_points(group=group)}
+
+
 def names(group: str) -> list[str]:
     """Sorted names of every plugin installed in an entry-point group."""
-    found = {ep.name for ep in entry_points(group=group)}
+    found = set(_installed(group))
     found.update(_registered.get(group, {}))
     return sorted(found)
 
@@ -37,9 +45,8 @@ def load(group: str, name: str) -> type:
     """
     if name in _registered.get(group, {}):
         return _registered[group][name]
-    for ep in entry_points(group=group):
-        if ep.name == name:
-            return ep.load()
+    if name in _installed(group):
+        return _installed(group)[name].load()
     kind = group.rsplit(".", 1)[-1].replace("_", " ")
     raise UnknownPluginError(
         f"unknown {kind[:-1] if kind.endswith('s') else kind} {name!r}; installed: {', '.join(names(group))}"
