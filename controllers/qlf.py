@@ -88,13 +88,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
 
 from controllers.base import Controller, Design, Measurements
 from controllers.skyhook import (
     BodyMotionEstimator,
     FilterBank,
+    _kernels,
     check_corners,
     check_sample_time,
 )
@@ -110,7 +110,7 @@ OTHER_STATES = {"z_hat": "m", "r": "m/s", "clipped": "-"}
 INITIAL = ("design", "thesis_table_5_1")
 IDENTIFIER = ("auto", "on", "off")
 # identified by the least-squares identifier: m and the damper parameters (k, c anchored)
-_IDENTIFIED = np.array([0, 3, 4, 5, 6, 7])
+_IDENTIFIED = np.array([0, 3, 4, 5, 6, 7], dtype=np.int64)
 
 
 def _positive(name: str, value, unit: str, allow_zero: bool = False) -> None:
@@ -298,6 +298,15 @@ class QLF(Controller):
         self.r = np.zeros(n)
         self.voltage = np.zeros(n)
         self.clipped = np.zeros(n)
+        # this sample's strokes and rates, and the compiled sample's operands
+        self._strokes = np.zeros((2, n))
+        est = self.estimator
+        self._args = _step_args(
+            est.position, est.velocity, est.acceleration, self._strokes[0], self._strokes[1],
+            self._fy_view, p.alpha, self.T, self.a0, self.design.v_max, p.zeta_gain,
+            p.tracking_gain > 0.0, self.identify, self.forget, self.P0, self.K, self.gain,
+            self.initial, self.lo, self.hi, self.est, self.P, self.z, self.zeta, self._rho,
+            self.voltage, self.r, self.clipped)
         self._keys = ([(f"{d}/{k}", k, i) for i, d in enumerate(design.damper_names)
                        for k in (*_NAMES, *OTHER_STATES)])
         self._flat_keys = [key for key, _, _ in self._keys]
@@ -308,20 +317,17 @@ class QLF(Controller):
         p = self.params
         est = self.estimator
         est.update(meas)
-        S = np.ascontiguousarray(meas.stroke, dtype=float)
-        Sd = np.ascontiguousarray(meas.stroke_rate, dtype=float)
+        strokes = self._strokes
+        strokes[0], strokes[1] = meas.stroke, meas.stroke_rate
         # F of this sample's stroke and of the damper regressors of the last sample (the
         # force they gave acted over the last sample and shows in this acceleration)
         u = self._bank_u
-        u[0], u[1], u[2:] = S, Sd, self._rho
+        u[0], u[1], u[2:] = strokes[0], strokes[1], self._rho
         bank = self.bank
         bank.update(self._bank_flat)
         bank.output(4, self._fy)
-        _qlf_step(est.position, est.velocity, est.acceleration, S, Sd, self._fy_view,
-                  p.alpha, self.T, self.a0, self.design.v_max, p.zeta_gain,
-                  p.tracking_gain > 0.0, self.identify, self.forget, self.P0, self.K,
-                  self.gain, self.initial, self.lo, self.hi, self.est, self.P, self.z,
-                  self.zeta, self._rho, self.voltage, self.r, self.clipped)
+        if _kernels().monorail_qlf_step(*self._args) != 0:
+            raise RuntimeError("qlf: the identifier is larger than the kernel's")
         return self.voltage.copy()
 
     # ---- logging --------------------------------------------------------------------
@@ -337,99 +343,31 @@ class QLF(Controller):
         return {key: units[k] for key, k, _ in self._keys}
 
 
-@nb.njit(cache=True)
+def _step_args(x, xd, Fa, S, Sd, Fy, alpha, T, a0, v_max, lam, track, identify, forget, P0,
+               K, gain, initial, lo, hi, est, P, z, zeta, rho, voltage, r_out, clipped):
+    """The compiled sample's arguments (``plugins/src/filters.cc``, monorail_qlf_step) for
+    these arrays: addresses into them, which stay valid while they live."""
+    n, ne = est.shape
+    arrays = [x, xd, Fa, S, Sd, Fy, K, gain, initial, lo, hi, est, P, z, zeta, rho, voltage,
+              r_out, clipped]
+    for a in arrays:
+        if a.dtype != np.float64 or not a.flags.c_contiguous:
+            raise ValueError(f"qlf: the kernel takes C-contiguous float64 arrays, got "
+                             f"{a.dtype} {a.shape}")
+    ni = _IDENTIFIED.size
+    if Fy.shape != (1 + ni, n) or P.shape != (n, ni, ni):
+        raise ValueError(f"qlf: Fy {Fy.shape} and P {P.shape} do not fit {n} dampers")
+    ptr = [a.ctypes.data for a in arrays]
+    return (n, ne, ni, _IDENTIFIED.ctypes.data, *ptr[:6], float(alpha), float(T),
+            float(a0), float(v_max), float(lam), int(bool(track)), int(bool(identify)),
+            float(forget), float(P0), *ptr[6:])
+
+
 def _qlf_step(x, xd, Fa, S, Sd, Fy, alpha, T, a0, v_max, lam, track, identify, forget, P0,
               K, gain, initial, lo, hi, est, P, z, zeta, rho, voltage, r_out, clipped):
     """One sample of every damper's loop (see the module docstring), in place."""
-    n = S.shape[0]
-    ni = _IDENTIFIED.shape[0]
-    w = np.empty(ni)
-    pr = np.empty(ni)
-    Pw = np.empty(ni)
-    for i in range(n):
-        sd = Sd[i]
-        asd = abs(sd)
-        # observer (eq. 4.32), exact for the held rate, to the end of the coming sample
-        kz = a0 * asd * T
-        rise = -math.expm1(-kz)
-        zs = 1.0 if sd > 0.0 else (-1.0 if sd < 0.0 else 0.0)
-        z[i] = z[i] + (zs / a0 - z[i]) * rise
-        zh = z[i]
-        m_h, k_h, c_h = est[i, 0], est[i, 1], est[i, 2]
-        t11, t12, t13, t21, t22 = est[i, 3], est[i, 4], est[i, 5], est[i, 6], est[i, 7]
-        r = xd[i] + alpha * x[i]
-        r_out[i] = r
-        psi0, psi1, psi2 = alpha * xd[i], -Fy[0, i], -Fy[1, i]
-        z1, z2, z3 = zeta[0, i], zeta[1, i], zeta[2, i]
-        # eq. 4.10 with H = -1: the tension the loop asks for, then the voltage
-        target = K[i] * r + m_h * psi0 + k_h * psi1 + c_h * psi2
-        a = t11 * (zh + z1) - t13 * asd * (zh + z3) + t21 * sd
-        b = t12 * (zh + z2) + t22 * sd
-        if abs(b) < 1e-9:  # "artificially removed from zero" (thesis, eq. 4.29)
-            b = -1e-9 if b < 0.0 else 1e-9
-        v_eq = (target - a) / b
-        v = min(max(v_eq, 0.0), v_max)
-        ok = v == v_eq
-        if not ok:
-            clipped[i] += 1.0
-        voltage[i] = v
-        hr = -r
-        # tracking (thesis) laws, eq. 4.38 with z2 -> r, h -> H = -1; only where eq. 4.10
-        # was applied as it stands (departure 4)
-        if track and ok:
-            est[i, 0] += T * gain[i, 0] * psi0 * r
-            est[i, 1] += T * gain[i, 1] * psi1 * r
-            est[i, 2] += T * gain[i, 2] * psi2 * r
-            est[i, 3] += T * gain[i, 3] * (zh + z1) * hr
-            est[i, 4] += T * gain[i, 4] * v * (zh + z2) * hr
-            est[i, 5] -= T * gain[i, 5] * asd * (zh + z3) * hr
-            est[i, 6] += T * gain[i, 6] * sd * hr
-            est[i, 7] += T * gain[i, 7] * sd * v * hr
-        # auxiliary filters, eq. 4.40, exact for the decay over the sample
-        decay = math.exp(-kz)
-        hold = T * (rise / kz if kz > 1e-12 else 1.0)
-        zeta[0, i] = z1 * decay + lam * hr * hold
-        zeta[1, i] = z2 * decay + lam * v * hr * hold
-        zeta[2, i] = z3 * decay - lam * asd * hr * hold
-        # identifier (departure 5): recursive least squares with forgetting on
-        # F(m x_dd + k S + c S_dot + f) = 0, in relative units p = estimate / initial
-        if identify:
-            m0 = initial[i, 0]
-            for j in range(ni):
-                col = _IDENTIFIED[j]
-                reg = Fa[i] if j == 0 else Fy[1 + j, i]
-                w[j] = reg * initial[i, col] / m0
-                pr[j] = est[i, col] / initial[i, col]
-            y = -(est[i, 1] * Fy[0, i] + est[i, 2] * Fy[1, i]) / m0
-            err = y
-            for j in range(ni):
-                err -= w[j] * pr[j]
-            den = forget
-            for j in range(ni):
-                acc = 0.0
-                for k in range(ni):
-                    acc += P[i, j, k] * w[k]
-                Pw[j] = acc
-                den += w[j] * acc
-            big = 0.0
-            for j in range(ni):
-                pr[j] += Pw[j] / den * err
-                for k in range(ni):
-                    P[i, j, k] = (P[i, j, k] - Pw[j] * Pw[k] / den) / forget
-                big = max(big, P[i, j, j])
-            if big > P0:  # bounded covariance: no wind-up while the road does not excite
-                f = P0 / big
-                for j in range(ni):
-                    for k in range(ni):
-                        P[i, j, k] *= f
-            for j in range(ni):
-                est[i, _IDENTIFIED[j]] = pr[j] * initial[i, _IDENTIFIED[j]]
-        # projection onto the bounds
-        for j in range(est.shape[1]):
-            est[i, j] = min(max(est[i, j], lo[i, j]), hi[i, j])
-        # damper regressors of this sample, for the next sample's identifier row
-        rho[0, i] = zh
-        rho[1, i] = v * zh
-        rho[2, i] = -asd * zh
-        rho[3, i] = sd
-        rho[4, i] = sd * v
+    args = _step_args(x, xd, Fa, S, Sd, Fy, alpha, T, a0, v_max, lam, track, identify, forget,
+                      P0, K, gain, initial, lo, hi, est, P, z, zeta, rho, voltage, r_out,
+                      clipped)
+    if _kernels().monorail_qlf_step(*args) != 0:
+        raise RuntimeError("qlf: the identifier is larger than the kernel's")

@@ -37,10 +37,10 @@ transitions, the vertical ones stay at 0.007-0.010 m/s RMS throughout (they corr
 
 from __future__ import annotations
 
+import ctypes
 import math
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
 from scipy.linalg import expm
 
@@ -126,9 +126,11 @@ class FilterBank:
 
     def __init__(self, n: int, highpass: float, lowpass: float, dt: float,
                  from_rest: bool = False) -> None:
-        self.Ad, self.B, self.C = motion_filter(highpass, lowpass, dt)
+        self.Ad, self.B, self.C = (np.ascontiguousarray(m)
+                                   for m in motion_filter(highpass, lowpass, dt))
         self.x = np.zeros((n, 5))
-        self._tmp = np.zeros(5)
+        # the compiled step's operands (plugins/src/filters.cc): the bank's own arrays
+        self._step_args = (n, self.x.ctypes.data, self.Ad.ctypes.data, self.B.ctypes.data)
         self._started = bool(from_rest)
         self._from_rest = bool(from_rest)
         # steady state for a constant input: x = (I - Ad)^-1 Bd u
@@ -144,64 +146,49 @@ class FilterBank:
         if not self._started:  # no start-up transient: as if u had always been there
             np.multiply(u[:, None], self._steady[None, :], out=self.x)
             self._started = True
-        _bank_step(self.x, self.Ad, self.B, u, self._tmp)
+        _kernels().monorail_bank_step(*self._step_args, _pointer(u, self.x.shape[0]))
 
     def output(self, k: int, out: np.ndarray | None = None) -> np.ndarray:
         """Output y_k = s^k x4 of every signal (:func:`motion_filter`)."""
         out = np.zeros(self.x.shape[0]) if out is None else out
-        _bank_output(self.x, self.C[k], out)
+        _kernels().monorail_bank_output(self.x.shape[0], self.x.ctypes.data,
+                                        self.C[k].ctypes.data, _pointer(out, out.size, True))
         return out
 
 
-@nb.njit(cache=True)
-def _bank_step(x, Ad, B, u, tmp):
-    """x_i <- Ad x_i + B u_i for every signal i (in place)."""
-    for i in range(x.shape[0]):
-        for r in range(5):
-            acc = B[r] * u[i]
-            for c in range(5):
-                acc += Ad[r, c] * x[i, c]
-            tmp[r] = acc
-        for r in range(5):
-            x[i, r] = tmp[r]
+def _kernels() -> ctypes.CDLL:
+    """The compiled filter-bank and QLF kernels (``plugins/src/filters.cc``), their
+    argument types set once."""
+    global _LIB
+    if _LIB is None:
+        from monorail_plugins import load
+
+        lib = load()
+        i, d, p = ctypes.c_int, ctypes.c_double, ctypes.c_void_p
+        lib.monorail_bank_step.argtypes = [i, p, p, p, p]
+        lib.monorail_bank_output.argtypes = [i, p, p, p]
+        lib.monorail_bank_combine.argtypes = [i, i, p, p, p, p]
+        lib.monorail_estimator_inputs.argtypes = [i, i, i] + [p] * 7 + [i, d, p]
+        lib.monorail_qlf_step.argtypes = ([i, i, i] + [p] * 7 + [d] * 5 + [i, i, d, d]
+                                          + [p] * 13)
+        lib.monorail_qlf_step.restype = i
+        for f in (lib.monorail_bank_step, lib.monorail_bank_output,
+                  lib.monorail_bank_combine, lib.monorail_estimator_inputs):
+            f.restype = None
+        _LIB = lib
+    return _LIB
 
 
-@nb.njit(cache=True)
-def _bank_output(x, c, out):
-    """out_i = c . x_i."""
-    for i in range(x.shape[0]):
-        acc = 0.0
-        for j in range(5):
-            acc += c[j] * x[i, j]
-        out[i] = acc
+_LIB = None
 
 
-@nb.njit(cache=True)
-def _combine(G, x, c, out):
-    """out = G (x c): one filter output of every signal, mapped to the dampers."""
-    for d in range(G.shape[0]):
-        acc = 0.0
-        for i in range(G.shape[1]):
-            y = 0.0
-            for j in range(5):
-                y += c[j] * x[i, j]
-            acc += G[d, i] * y
-        out[d] = acc
-
-
-@nb.njit(cache=True)
-def _estimator_inputs(a, stroke, rate, gravity, tilt, roll, last_rate, started, dt, u):
-    """Filter inputs: accelerations less gravity and tilt; stroke-rate increments / dt."""
-    na = a.shape[0]
-    phi = 0.0
-    for j in range(roll.shape[0]):
-        phi += roll[j] * stroke[j]
-    for j in range(na):
-        u[j] = a[j] - gravity[j] - tilt[j] * phi
-    if u.shape[0] > na:
-        for j in range(rate.shape[0]):
-            u[na + j] = (rate[j] - last_rate[j]) / dt if started else 0.0
-            last_rate[j] = rate[j]
+def _pointer(a: np.ndarray, size: int, writable: bool = False) -> int:
+    """Address of a float64 C-contiguous array of ``size`` values, for the kernels."""
+    if (a.dtype != np.float64 or not a.flags.c_contiguous or a.size != size
+            or (writable and not a.flags.writeable)):
+        raise ValueError(f"expected a C-contiguous float64 array of {size} values, got "
+                         f"{a.dtype} {a.shape}")
+    return a.ctypes.data
 
 
 @dataclass(frozen=True)
@@ -353,6 +340,19 @@ class BodyMotionEstimator:
         self.position = np.zeros(nd)
         self.velocity = np.zeros(nd)
         self.acceleration = np.zeros(nd)
+        # this sample's readings, and the compiled kernels' operands (all fixed arrays)
+        self._reading = np.zeros(na + 2 * nd)
+        r, bank = self._reading, self._bank
+        self._tilt, self._roll = (np.ascontiguousarray(v, dtype=float) for v in (geo.tilt,
+                                                                                   geo.roll))
+        self._inputs_args = (na, nd, self._u.size, r.ctypes.data, r[na:].ctypes.data,
+                             r[na + nd:].ctypes.data, self.gravity.ctypes.data,
+                             self._tilt.ctypes.data, self._roll.ctypes.data,
+                             self._last_rate.ctypes.data)
+        self._combine_args = [(nd, self.G.shape[1], self.G.ctypes.data, bank.x.ctypes.data,
+                               bank.C[k].ctypes.data, out.ctypes.data)
+                              for k, out in ((2, self.position), (3, self.velocity),
+                                             (4, self.acceleration))]
 
     def reset(self) -> None:
         """Forget the past."""
@@ -371,17 +371,15 @@ class BodyMotionEstimator:
             # no reading yet (the co-simulation's first sample comes before MuJoCo has
             # computed its sensors): the body is taken at rest until the first one
             return
-        geo = self.geometry
-        _estimator_inputs(a, np.ascontiguousarray(meas.stroke, dtype=float),
-                          np.ascontiguousarray(meas.stroke_rate, dtype=float), self.gravity,
-                          geo.tilt, geo.roll, self._last_rate, self._started, self.dt,
-                          self._u)
+        na, nd, r = self.n_channels, self.position.size, self._reading
+        r[:na], r[na:na + nd], r[na + nd:] = a, meas.stroke, meas.stroke_rate
+        lib = _kernels()
+        lib.monorail_estimator_inputs(*self._inputs_args, self._started, self.dt,
+                                      self._u.ctypes.data)
         self._started = True
-        bank = self._bank
-        _bank_step(bank.x, bank.Ad, bank.B, self._u, bank._tmp)
-        _combine(self.G, bank.x, bank.C[2], self.position)
-        _combine(self.G, bank.x, bank.C[3], self.velocity)
-        _combine(self.G, bank.x, bank.C[4], self.acceleration)
+        lib.monorail_bank_step(*self._bank._step_args, self._u.ctypes.data)
+        for args in self._combine_args:
+            lib.monorail_bank_combine(*args)
 
 
 # ---- skyhook ----------------------------------------------------------------------------

@@ -1,0 +1,180 @@
+// The numeric kernels of the skyhook and QLF controllers (controllers/skyhook.py,
+// controllers/qlf.py): the body-motion filter bank and its estimator, and one QLF sample.
+// Compiled with the plugins so that a run pays no JIT compile; called through ctypes on
+// the controllers' own arrays (float64, C-contiguous), with the same arithmetic as the
+// equations of those modules, operation for operation.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#define MONORAIL_EXPORT extern "C" __attribute__((visibility("default")))
+
+namespace {
+constexpr int kFilterStates = 5;  // skyhook.motion_filter's order
+constexpr int kMaxIdentified = 16;
+}  // namespace
+
+// x_i <- Ad x_i + B u_i for each of n signals (x (n, 5), Ad (5, 5), B (5), u (n)).
+MONORAIL_EXPORT void monorail_bank_step(int n, double* x, const double* Ad, const double* B,
+                                        const double* u) {
+  double tmp[kFilterStates];
+  for (int i = 0; i < n; ++i) {
+    double* xi = x + i * kFilterStates;
+    for (int r = 0; r < kFilterStates; ++r) {
+      double acc = B[r] * u[i];
+      for (int c = 0; c < kFilterStates; ++c) acc += Ad[r * kFilterStates + c] * xi[c];
+      tmp[r] = acc;
+    }
+    for (int r = 0; r < kFilterStates; ++r) xi[r] = tmp[r];
+  }
+}
+
+// out_i = c . x_i for each of n signals.
+MONORAIL_EXPORT void monorail_bank_output(int n, const double* x, const double* c,
+                                          double* out) {
+  for (int i = 0; i < n; ++i) {
+    double acc = 0.0;
+    for (int j = 0; j < kFilterStates; ++j) acc += c[j] * x[i * kFilterStates + j];
+    out[i] = acc;
+  }
+}
+
+// out = G (x c): one filter output of each of ns signals, mapped to nd dampers (G (nd, ns)).
+MONORAIL_EXPORT void monorail_bank_combine(int nd, int ns, const double* G, const double* x,
+                                           const double* c, double* out) {
+  for (int d = 0; d < nd; ++d) {
+    double acc = 0.0;
+    for (int i = 0; i < ns; ++i) {
+      double y = 0.0;
+      for (int j = 0; j < kFilterStates; ++j) y += c[j] * x[i * kFilterStates + j];
+      acc += G[d * ns + i] * y;
+    }
+    out[d] = acc;
+  }
+}
+
+// The estimator's filter inputs (nu of them): the na accelerometer channels less gravity
+// and the tilt of the body roll from the nr strokes, then (nu > na) the stroke-rate
+// increments / dt (0 before the first reading); last_rate updated.
+MONORAIL_EXPORT void monorail_estimator_inputs(int na, int nr, int nu, const double* a,
+                                               const double* stroke, const double* rate,
+                                               const double* gravity, const double* tilt,
+                                               const double* roll, double* last_rate,
+                                               int started, double dt, double* u) {
+  double phi = 0.0;
+  for (int j = 0; j < nr; ++j) phi += roll[j] * stroke[j];
+  for (int j = 0; j < na; ++j) u[j] = a[j] - gravity[j] - tilt[j] * phi;
+  if (nu > na) {
+    for (int j = 0; j < nr; ++j) {
+      u[na + j] = started ? (rate[j] - last_rate[j]) / dt : 0.0;
+      last_rate[j] = rate[j];
+    }
+  }
+}
+
+// One QLF sample of n dampers (controllers/qlf.py, _qlf_step's arrays and order): est,
+// gain, initial, lo, hi (n, ne); P (n, ni, ni); identified (ni) columns of est; Fy (2 +
+// ni, n) filtered strokes and regressors; zeta (3, n); rho (5, n); x, xd, Fa, S, Sd, K, z,
+// voltage, r_out, clipped (n). Returns 0, -1 for an identifier larger than the kernel's.
+MONORAIL_EXPORT int monorail_qlf_step(
+    int n, int ne, int ni, const int64_t* identified, const double* x, const double* xd,
+    const double* Fa, const double* S, const double* Sd, const double* Fy, double alpha,
+    double T, double a0, double v_max, double lam, int track, int identify, double forget,
+    double P0, const double* K, const double* gain, const double* initial, const double* lo,
+    const double* hi, double* est, double* P, double* z, double* zeta, double* rho,
+    double* voltage, double* r_out, double* clipped) {
+  if (ni > kMaxIdentified) return -1;
+  (void)S;
+  double w[kMaxIdentified], pr[kMaxIdentified], Pw[kMaxIdentified];
+  for (int i = 0; i < n; ++i) {
+    double* e = est + i * ne;
+    const double* g = gain + i * ne;
+    const double* init = initial + i * ne;
+    double* Pi = P + i * ni * ni;
+    double sd = Sd[i];
+    double asd = std::fabs(sd);
+    // observer (eq. 4.32), exact for the held rate, to the end of the coming sample
+    double kz = a0 * asd * T;
+    double rise = -std::expm1(-kz);
+    double zs = sd > 0.0 ? 1.0 : (sd < 0.0 ? -1.0 : 0.0);
+    z[i] = z[i] + (zs / a0 - z[i]) * rise;
+    double zh = z[i];
+    double m_h = e[0], k_h = e[1], c_h = e[2];
+    double t11 = e[3], t12 = e[4], t13 = e[5], t21 = e[6], t22 = e[7];
+    double r = xd[i] + alpha * x[i];
+    r_out[i] = r;
+    double psi0 = alpha * xd[i], psi1 = -Fy[i], psi2 = -Fy[n + i];
+    double z1 = zeta[i], z2 = zeta[n + i], z3 = zeta[2 * n + i];
+    // eq. 4.10 with H = -1: the tension the loop asks for, then the voltage
+    double target = K[i] * r + m_h * psi0 + k_h * psi1 + c_h * psi2;
+    double a = t11 * (zh + z1) - t13 * asd * (zh + z3) + t21 * sd;
+    double b = t12 * (zh + z2) + t22 * sd;
+    if (std::fabs(b) < 1e-9) b = b < 0.0 ? -1e-9 : 1e-9;  // "artificially removed from zero"
+    double v_eq = (target - a) / b;
+    double v = std::min(std::max(v_eq, 0.0), v_max);
+    bool ok = v == v_eq;
+    if (!ok) clipped[i] += 1.0;
+    voltage[i] = v;
+    double hr = -r;
+    // tracking laws (eq. 4.38 with z2 -> r, h -> H = -1), where eq. 4.10 held as it stands
+    if (track && ok) {
+      e[0] += T * g[0] * psi0 * r;
+      e[1] += T * g[1] * psi1 * r;
+      e[2] += T * g[2] * psi2 * r;
+      e[3] += T * g[3] * (zh + z1) * hr;
+      e[4] += T * g[4] * v * (zh + z2) * hr;
+      e[5] -= T * g[5] * asd * (zh + z3) * hr;
+      e[6] += T * g[6] * sd * hr;
+      e[7] += T * g[7] * sd * v * hr;
+    }
+    // auxiliary filters, eq. 4.40, exact for the decay over the sample
+    double decay = std::exp(-kz);
+    double hold = T * (kz > 1e-12 ? rise / kz : 1.0);
+    zeta[i] = z1 * decay + lam * hr * hold;
+    zeta[n + i] = z2 * decay + lam * v * hr * hold;
+    zeta[2 * n + i] = z3 * decay - lam * asd * hr * hold;
+    // identifier: recursive least squares with forgetting, in relative units
+    if (identify) {
+      double m0 = init[0];
+      for (int j = 0; j < ni; ++j) {
+        int col = static_cast<int>(identified[j]);
+        double reg = j == 0 ? Fa[i] : Fy[(1 + j) * n + i];
+        w[j] = reg * init[col] / m0;
+        pr[j] = e[col] / init[col];
+      }
+      double y = -(e[1] * Fy[i] + e[2] * Fy[n + i]) / m0;
+      double err = y;
+      for (int j = 0; j < ni; ++j) err -= w[j] * pr[j];
+      double den = forget;
+      for (int j = 0; j < ni; ++j) {
+        double acc = 0.0;
+        for (int k = 0; k < ni; ++k) acc += Pi[j * ni + k] * w[k];
+        Pw[j] = acc;
+        den += w[j] * acc;
+      }
+      double big = 0.0;
+      for (int j = 0; j < ni; ++j) {
+        pr[j] += Pw[j] / den * err;
+        for (int k = 0; k < ni; ++k) Pi[j * ni + k] = (Pi[j * ni + k] - Pw[j] * Pw[k] / den) / forget;
+        big = std::max(big, Pi[j * ni + j]);
+      }
+      if (big > P0) {  // bounded covariance: no wind-up while the road does not excite
+        double f = P0 / big;
+        for (int j = 0; j < ni * ni; ++j) Pi[j] *= f;
+      }
+      for (int j = 0; j < ni; ++j) {
+        int col = static_cast<int>(identified[j]);
+        e[col] = pr[j] * init[col];
+      }
+    }
+    // projection onto the bounds
+    for (int j = 0; j < ne; ++j) e[j] = std::min(std::max(e[j], lo[i * ne + j]), hi[i * ne + j]);
+    // damper regressors of this sample, for the next sample's identifier row
+    rho[i] = zh;
+    rho[n + i] = v * zh;
+    rho[2 * n + i] = -asd * zh;
+    rho[3 * n + i] = sd;
+    rho[4 * n + i] = sd * v;
+  }
+  return 0;
+}
