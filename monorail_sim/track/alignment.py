@@ -200,6 +200,11 @@ def resolve_segments(segments) -> list[Piece]:
 def plane_pose(table: NodeTable, k: np.ndarray, u: np.ndarray):
     """Plan position and heading at offset u into node interval k.
 
+    On a straight or a circle (no curvature rate) the heading is linear in u and the chord
+    has a closed form, 2 sin(c u / 2) / c along the mean heading (u on a straight): the
+    integral the quadrature evaluates, in three trigonometric calls instead of 16 (the
+    plugins' rule, ``plugins/src/guideway.cc``). Clothoids take the quadrature.
+
     Parameters
     ----------
     table : NodeTable
@@ -214,6 +219,23 @@ def plane_pose(table: NodeTable, k: np.ndarray, u: np.ndarray):
     x, y, heading : numpy.ndarray
         World position [m] and heading [rad], shape (N,).
     """
+    h0, c0, dc = table.heading[k], table.curvature[k], table.curvature_rate[k]
+    half = 0.5 * c0 * u
+    arc = c0 != 0.0
+    chord = u.copy()
+    chord[arc] = np.sin(half[arc]) / (0.5 * c0[arc])
+    mean = h0 + half
+    x = table.x[k] + chord * np.cos(mean)
+    y = table.y[k] + chord * np.sin(mean)
+    spiral = np.flatnonzero(dc != 0.0)
+    if spiral.size:
+        x[spiral], y[spiral] = _quadrature(table, k[spiral], u[spiral])[:2]
+    return x, y, h0 + u * (c0 + 0.5 * dc * u)
+
+
+def _quadrature(table: NodeTable, k: np.ndarray, u: np.ndarray):
+    """:func:`plane_pose` by Gauss-Legendre quadrature of (cos, sin) of the heading (exact
+    for the clothoid to ~1e-23 m over a node interval)."""
     h0, c0, dc = table.heading[k], table.curvature[k], table.curvature_rate[k]
     t = 0.5 * u[:, None] * (1.0 + GAUSS_X)
     theta = h0[:, None] + t * (c0[:, None] + 0.5 * dc[:, None] * t)
@@ -249,7 +271,7 @@ def _build_table(pieces: list[Piece]) -> NodeTable:
     heading = np.concatenate(([0.0], np.cumsum(dh)))
     zero = np.zeros(m)
     local = NodeTable(x=zero, y=zero, heading=heading, **a)
-    dx, dy, _ = plane_pose(local, np.arange(m - 1), du)
+    dx, dy, _ = _quadrature(local, np.arange(m - 1), du)  # the table as it always was
     x = np.concatenate(([0.0], np.cumsum(dx)))
     y = np.concatenate(([0.0], np.cumsum(dy)))
     fields = dict(a, x=x, y=y, heading=heading)
