@@ -587,6 +587,19 @@ def _execute(job: _Job) -> dict:
     return _row(job, summary, skipped=False)
 
 
+def _cost(job: _Job) -> tuple[bool, float]:
+    """What orders the runs of a sweep, the dearest first: a controller that Python samples
+    every period (the full model's step costs about three times an open-loop one), then
+    the estimated wall time."""
+    from monorail_sim import registry
+
+    try:
+        sampled = bool(registry.load(registry.CONTROLLERS, job.scenario.controller.name).sampled)
+    except Exception:  # noqa: BLE001 - the run reports it; only its place in line is at stake
+        sampled = True
+    return job.scenario.model == "full" and sampled, run_seconds(job.scenario)
+
+
 def _kept(job: _Job) -> dict | None:
     """The summary of an earlier run of this job worth keeping, else None."""
     folder = Path(job.folder)
@@ -806,6 +819,7 @@ def _run_sweep(sweep: Sweep, out: Path, workers, scheduler, progress, start: flo
 
     report(None)
     stop = _SweepStop(stop_file)
+    todo.sort(key=_cost, reverse=True)  # the longest first: no long run left for the end
     if todo:
         with _client(workers, scheduler, len(todo)) as client, _stop_on_signals(stop):
             parallel = max(1, sum(w.get("nthreads", 1) for w in
