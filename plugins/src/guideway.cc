@@ -1,5 +1,6 @@
 #include "guideway.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -130,15 +131,40 @@ void Guideway::PlanePose(int k, double u, double* x, double* y, double* h) const
   *h = h0 + u * (c0 + 0.5 * dc * u);
 }
 
+bool Guideway::FootPoint(double px, double py, double* s, int* k) const {
+  int k0 = *k;
+  double c0 = node(4, k0);
+  if (node(5, k0) != 0.0) return false;  // a clothoid: Newton
+  double h0 = node(3, k0), ch = std::cos(h0), sh = std::sin(h0);
+  double dx = px - node(1, k0), dy = py - node(2, k0);
+  double ds = dx * ch + dy * sh;  // along the tangent of a straight
+  if (c0 != 0.0) {
+    // on a circle: the angle at the centre from the node to the point, with the node
+    // seen from the centre at n = (sin h0, -cos h0) / c0
+    double rx = sh / c0, ry = -ch / c0, qx = dx + rx, qy = dy + ry;
+    ds = std::atan2(rx * qy - ry * qx, rx * qx + ry * qy) / c0;
+  }
+  double foot = node(0, k0) + ds;
+  if (!(foot >= 0.0 && foot <= length())) return false;
+  int k1 = Locate(foot, k0);
+  // the same straight or circle all the way from node k0 to the foot's interval
+  for (int j = std::min(k0, k1); j <= std::max(k0, k1); ++j) {
+    if (node(5, j) != 0.0 || node(4, j) != c0) return false;
+  }
+  *s = foot;
+  *k = k1;
+  return true;
+}
+
 bool Guideway::Project(double px, double py, double pz, double s_guess, int k_guess,
                        double out[kProjection]) const {
   int m = n_nodes_;
   double s_end = node(0, m - 1);
   double s = std::min(std::max(s_guess, 0.0), s_end);
   int k = Locate(s, s_guess < 0 ? 0 : k_guess);
-  bool ok = false;
+  bool ok = FootPoint(px, py, &s, &k);
   double x, y, h;
-  for (int it = 0; it < 30; ++it) {
+  for (int it = 0; !ok && it < 30; ++it) {
     k = Locate(s, k);
     double u = s - node(0, k);
     PlanePose(k, u, &x, &y, &h);

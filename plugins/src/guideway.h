@@ -30,10 +30,14 @@ class Guideway {
   static constexpr int kProjection = 12;
   // Project a world point: out = station s [m], y, z in the canted track frame [m],
   // heading [rad], curvature [1/m], cant [rad], cant rate [rad/m], node index, and the
-  // cosine and sine of the heading and of the cant. Newton from s_guess (node k_guess).
-  // False if Newton did not converge or left the route.
+  // cosine and sine of the heading and of the cant. In closed form on straights and
+  // circles (FootPoint), else Newton from s_guess (node k_guess). False if Newton did not
+  // converge or left the route.
   bool Project(double px, double py, double pz, double s_guess, int k_guess,
                double out[kProjection]) const;
+  // The foot point of (px, py) in closed form when the interval k of the start s and the
+  // foot's lie on one straight or circle: s and k moved there, true; else false (Newton).
+  bool FootPoint(double px, double py, double* s, int* k) const;
   // Height [m] and slope dz/ds of roughness row `surface` at station s; false outside.
   bool Roughness(int surface, double s, double* h, double* g) const;
   // Plan position x, y [m] and heading at offset u into interval k.
