@@ -24,17 +24,32 @@ from monorail_sim.cosim import CoSimulation
 from monorail_sim.vehicle.mjcf import build_model
 
 
-def _time_steps(model, data, n: int, repeats: int) -> float:
-    """Best wall time of n mj_step calls from the data's state, restored each time."""
+class _Best:
+    """The best wall and CPU time of repeated timings [s] (the CPU time of this process:
+    on a shared machine the wall time also counts the waits for a core)."""
+
+    def __init__(self) -> None:
+        self.wall = self.cpu = float("inf")
+
+    def __enter__(self):
+        self._start = (time.perf_counter(), time.process_time())
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.wall = min(self.wall, time.perf_counter() - self._start[0])
+        self.cpu = min(self.cpu, time.process_time() - self._start[1])
+
+
+def _time_steps(model, data, n: int, repeats: int) -> _Best:
+    """Best wall and CPU time of n mj_step calls from the data's state, restored each time."""
     start_state = np.empty(mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_INTEGRATION))
     mujoco.mj_getState(model, data, start_state, mujoco.mjtState.mjSTATE_INTEGRATION)
-    best = float("inf")
+    best = _Best()
     for _ in range(repeats):
         mujoco.mj_setState(model, data, start_state, mujoco.mjtState.mjSTATE_INTEGRATION)
-        start = time.perf_counter()
-        for _i in range(n):
-            mujoco.mj_step(model, data)
-        best = min(best, time.perf_counter() - start)
+        with best:
+            for _i in range(n):
+                mujoco.mj_step(model, data)
     return best
 
 
@@ -48,7 +63,8 @@ def bench(scenario, seconds: float = 10.0, repeats: int = 3) -> dict:
         ``plugin_step_real_time_factor`` of ``mj_step`` of its model (plugins included)
         and ``bare_real_time_factor`` of ``mj_step`` of the vehicle without plugins, from
         the same settled state; ``overhead_ratio`` = run step time / bare step time and
-        ``plugin_ratio`` = run step time / plugin step time.
+        ``plugin_ratio`` = run step time / plugin step time, all by wall time; ``cpu``: the
+        same figures by this process's CPU time (steadier on a shared machine).
     """
     if not seconds > 0:
         raise ValueError(f"seconds: must be > 0, got {seconds}")
@@ -56,12 +72,11 @@ def bench(scenario, seconds: float = 10.0, repeats: int = 3) -> dict:
     dt = sim.dt
     n = int(round(seconds / dt))
     settled = (sim.data.qpos.copy(), sim.data.qvel.copy(), sim.data.plugin_state.copy())
-    best = float("inf")
+    run = _Best()
     for i in range(repeats):
         fresh = sim if i == 0 else CoSimulation(scenario)
-        start = time.perf_counter()
-        fresh.run(duration=n * dt)
-        best = min(best, time.perf_counter() - start)
+        with run:
+            fresh.run(duration=n * dt)
     model, data = sim.model, mujoco.MjData(sim.model)
     data.qpos[:], data.qvel[:], data.plugin_state[:] = settled
     plugin = _time_steps(model, data, n, repeats)
@@ -70,18 +85,16 @@ def bench(scenario, seconds: float = 10.0, repeats: int = 3) -> dict:
     bare_data = mujoco.MjData(bare_model)
     bare_data.qpos[:], bare_data.qvel[:] = settled[:2]
     bare = _time_steps(bare_model, bare_data, n, repeats)
-    return {
-        "scenario": scenario.name,
-        "physics_step_s": dt,
-        "simulated_s": n * dt,
-        "steps_per_s": n / best,
-        "real_time_factor": n * dt / best,
-        "plugin_step_real_time_factor": n * dt / plugin,
-        "bare_steps_per_s": n / bare,
-        "bare_real_time_factor": n * dt / bare,
-        "overhead_ratio": best / bare,
-        "plugin_ratio": best / plugin,
-    }
+
+    def figures(best: float, plugin: float, bare: float) -> dict:
+        return {"steps_per_s": n / best, "real_time_factor": n * dt / best,
+                "plugin_step_real_time_factor": n * dt / plugin, "bare_steps_per_s": n / bare,
+                "bare_real_time_factor": n * dt / bare, "overhead_ratio": best / bare,
+                "plugin_ratio": best / plugin}
+
+    return {"scenario": scenario.name, "physics_step_s": dt, "simulated_s": n * dt,
+            **figures(run.wall, plugin.wall, bare.wall),
+            "cpu": figures(run.cpu, plugin.cpu, bare.cpu)}
 
 
 _FLAGSHIP = """
