@@ -99,7 +99,7 @@ def bench(scenario, seconds: float = 10.0, repeats: int = 3) -> dict:
 
 _FLAGSHIP = """
 import time
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 import json, sys, warnings
 from pathlib import Path
 warnings.simplefilter("ignore")
@@ -109,15 +109,16 @@ from monorail_sim.run import run_scenario
 first = []
 place = cosim.CoSimulation._place
 def timed_place(self):
-    first.append(time.perf_counter())
+    first.append((time.perf_counter(), time.process_time()))
     place(self)
 cosim.CoSimulation._place = timed_place
 sc = scenario.load(sys.argv[1])
 _, summary = run_scenario(sc, Path(sys.argv[2]))
-end = time.perf_counter()
+end, cpu = time.perf_counter(), time.process_time()
 simulated = float(sc.settle) + summary["simulated_time_s"]
-print(json.dumps({"setup_s": first[0] - t0, "run_s": end - first[0], "simulated_s": simulated,
-                  "status": summary["status"]}))
+print(json.dumps({"setup_s": first[0][0] - t0, "run_s": end - first[0][0],
+                  "setup_cpu_s": first[0][1] - c0, "run_cpu_s": cpu - first[0][1],
+                  "simulated_s": simulated, "status": summary["status"]}))
 """
 
 
@@ -127,8 +128,9 @@ def bench_flagship(scenario_path, repeats: int = 3) -> dict:
     ``setup_s``: from the interpreter's start to the first physics step (imports,
     validation, guideway and model); ``run_s``: from there (settling included) to
     ``summary.json`` written, recordings included; ``run_real_time_factor`` = simulated
-    time (settling included) / ``run_s``. The bare ``mj_step`` figure of the same model is
-    :func:`bench`'s.
+    time (settling included) / ``run_s``; ``setup_cpu_s``, ``run_cpu_s`` and
+    ``run_cpu_real_time_factor`` the same by the process's CPU time (all its threads). The
+    bare ``mj_step`` figure of the same model is :func:`bench`'s.
     """
     best: dict | None = None
     for _ in range(repeats):
@@ -142,6 +144,7 @@ def bench_flagship(scenario_path, repeats: int = 3) -> dict:
         if best is None or got["setup_s"] + got["run_s"] < best["setup_s"] + best["run_s"]:
             best = got
     best["run_real_time_factor"] = best["simulated_s"] / best["run_s"]
+    best["run_cpu_real_time_factor"] = best["simulated_s"] / best["run_cpu_s"]
     best["scenario"] = str(scenario_path)
     return best
 
