@@ -129,9 +129,10 @@ class ChannelBuffer:
             raise ValueError("channel names must be unique")
         self.names = list(names)
         self.units = list(units)
-        # column-major: every channel is one contiguous column, handed out without a copy
-        self.data = np.full((capacity, len(self.names)), np.nan, order="F")
-        self.time = np.full(capacity, np.nan)
+        # column-major: every channel is one contiguous column, handed out without a copy;
+        # only the rows filled (``count``) are ever read, so none is filled beforehand
+        self.data = np.empty((capacity, len(self.names)), order="F")
+        self.time = np.empty(capacity)
         self.count = 0
         self.index = {n: i for i, n in enumerate(self.names)}
 
