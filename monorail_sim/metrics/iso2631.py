@@ -32,11 +32,11 @@ ring at t = 0 (the weighting's DC gain is 0).
 
 from __future__ import annotations
 
+import ctypes
 import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy import signal
 
 # ISO 2631-1:1997 Annex A (the same in ISO 8041's parameter table): f1, f2, f3, f4 [Hz], Q4,
 # f5 [Hz], Q5, f6 [Hz], Q6; None where the standard gives infinity (no upward step); K the
@@ -145,7 +145,7 @@ def digital_sos(name: str, fs: float) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
-        (n, 6) sections for :func:`scipy.signal.sosfilt`: bilinear transform of each
+        (n, 6) sections (b0, b1, b2, 1, a1, a2): bilinear transform of each
         analogue section prewarped at its own frequency; the low-pass is left out when
         f2 >= fs / 2.
     """
@@ -162,9 +162,64 @@ def digital_sos(name: str, fs: float) -> np.ndarray:
                              f"at {sec.w0 / (2 * math.pi):.3g} Hz is above Nyquist)")
         # bilinear s = K (z - 1)/(z + 1) with K = w0 / tan(w0 T / 2); scipy uses K = 2 fs'
         k = sec.w0 / math.tan(half_angle)
-        bz, az = signal.bilinear(sec.b, sec.a, fs=k / 2.0)
+        bz, az = _bilinear(sec.b, sec.a, k)
         rows.append(np.concatenate([bz, az]) / az[0])
     return np.array(rows)
+
+
+def _bilinear(b: np.ndarray, a: np.ndarray, k: float) -> tuple[np.ndarray, np.ndarray]:
+    """The digital filter of an analogue one (coefficients in descending powers of s)
+    by s = k (z - 1) / (z + 1): numerator and denominator in descending powers of z, the
+    denominator's first coefficient 1 (:func:`scipy.signal.bilinear` with fs = k / 2)."""
+    order = max(len(a), len(b)) - 1
+
+    def substitute(c: np.ndarray) -> np.ndarray:
+        out = np.zeros(order + 1)
+        for power, coef in enumerate(np.asarray(c, dtype=float)[::-1]):  # coef s^power
+            out += coef * k**power * np.polymul(_power([1.0, -1.0], power),
+                                                _power([1.0, 1.0], order - power))
+        return out
+
+    bz, az = substitute(b), substitute(a)
+    return bz / az[0], az / az[0]
+
+
+def _power(poly, n: int) -> np.ndarray:
+    out = np.array([1.0])
+    for _ in range(n):
+        out = np.polymul(out, poly)
+    return out
+
+
+def _steady_states(sos: np.ndarray) -> np.ndarray:
+    """(n, 2) initial states of the sections for a unit step held since ever
+    (:func:`scipy.signal.sosfilt_zi`)."""
+    zi = np.empty((sos.shape[0], 2))
+    scale = 1.0
+    for s, (b0, b1, b2, _, a1, a2) in enumerate(sos):
+        # transposed direct form II at rest: z0 = b1 - a1 y + z1, z1 = b2 - a2 y, y = sum b /
+        # sum a for a unit input
+        y = (b0 + b1 + b2) / (1.0 + a1 + a2)
+        z1 = b2 - a2 * y
+        zi[s] = (b1 - a1 * y + z1, z1)
+        zi[s] *= scale
+        scale *= y
+    return zi
+
+
+def _sosfilt(sos: np.ndarray, x: np.ndarray, zi: np.ndarray) -> np.ndarray:
+    """x through the sections from the states zi (the compiled loop of the plugins'
+    library, ``plugins/src/filters.cc``)."""
+    from monorail_plugins import load
+
+    f = load().monorail_sosfilt
+    p = ctypes.c_void_p
+    f.argtypes, f.restype = [ctypes.c_int, p, ctypes.c_int, p, p], None
+    sos = np.ascontiguousarray(sos, dtype=float)
+    y = np.array(x, dtype=float, order="C")
+    z = np.array(zi, dtype=float, order="C")
+    f(sos.shape[0], sos.ctypes.data, y.size, y.ctypes.data, z.ctypes.data)
+    return y
 
 
 def weight(values, fs: float, name: str) -> np.ndarray:
@@ -189,6 +244,4 @@ def weight(values, fs: float, name: str) -> np.ndarray:
     if x.ndim != 1 or x.size == 0:
         raise ValueError(f"values: must be a non-empty 1-D array, got shape {x.shape}")
     sos = digital_sos(name, fs)
-    zi = signal.sosfilt_zi(sos) * x[0]
-    y, _ = signal.sosfilt(sos, x, zi=zi)
-    return y
+    return _sosfilt(sos, x, _steady_states(sos) * x[0])

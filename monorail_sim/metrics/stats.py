@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import signal
 
 # estimate: sample times within 1e-6 of the median step count as uniform (float noise of a
 # time grid t = k dt is ~1e-16 relative; a logged grid with dropped samples is not uniform)
@@ -157,7 +156,26 @@ def second_derivative(values, fs: float) -> np.ndarray:
     if x.size < window:
         raise ValueError(f"signal: {x.size} samples are fewer than the {window}-sample "
                          f"({DERIVATIVE_WINDOW} s) differentiation window")
-    return signal.savgol_filter(x, window, DERIVATIVE_ORDER, deriv=2, delta=1.0 / fs)
+    return _savgol_second_derivative(x, window, DERIVATIVE_ORDER, 1.0 / fs)
+
+
+def _savgol_second_derivative(x: np.ndarray, window: int, order: int,
+                              delta: float) -> np.ndarray:
+    """Savitzky-Golay second derivative, odd ``window``, polynomial ``order``, sample
+    spacing ``delta``: the least-squares convolution inside, the ends from a polynomial fit
+    to the first and last window (:func:`scipy.signal.savgol_filter`, ``mode="interp"``)."""
+    half = window // 2
+    t = np.arange(half, -half - 1, -1, dtype=float)  # the kernel's offsets, reversed
+    rhs = np.zeros(order + 1)
+    rhs[2] = 2.0 / delta**2  # 2! / delta^2: the second derivative of the fit at its centre
+    coeffs = np.linalg.lstsq(t ** np.arange(order + 1)[:, None], rhs, rcond=None)[0]
+    y = np.convolve(x, coeffs, mode="same")
+    at = np.arange(window, dtype=float)
+    for start, ends in ((0, range(0, half)), (x.size - window, range(x.size - half, x.size))):
+        fit = np.polyder(np.polyfit(at, x[start:start + window], order), 2)
+        y[ends.start:ends.stop] = np.polyval(fit, np.arange(ends.start, ends.stop) - start) \
+            / delta**2
+    return y
 
 
 def running_rms(values, fs: float, tau: float = RUNNING_TAU) -> np.ndarray:

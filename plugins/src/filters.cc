@@ -178,3 +178,22 @@ MONORAIL_EXPORT int monorail_qlf_step(
   }
   return 0;
 }
+
+// Second-order sections (n_sections, 6) [b0 b1 b2 1 a1 a2] over n samples, in place in x,
+// from the states zi (n_sections, 2), which end as the final states: the transposed direct
+// form II of scipy.signal.sosfilt, for monorail_sim/metrics/iso2631.py.
+MONORAIL_EXPORT void monorail_sosfilt(int n_sections, const double* sos, int n, double* x,
+                                      double* zi) {
+  for (int i = 0; i < n; ++i) {
+    double cur = x[i];
+    for (int s = 0; s < n_sections; ++s) {
+      const double* c = sos + 6 * s;
+      double* z = zi + 2 * s;
+      double next = c[0] * cur + z[0];
+      z[0] = c[1] * cur - c[4] * next + z[1];
+      z[1] = c[2] * cur - c[5] * next;
+      cur = next;
+    }
+    x[i] = cur;
+  }
+}
