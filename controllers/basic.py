@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.base import Controller, Design, Measurements
+from monorail_sim.control import Controller, Design, Measurements
 
 
 @dataclass(frozen=True)

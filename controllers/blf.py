@@ -99,9 +99,9 @@ Departures, each derived from the Lyapunov functions of the thesis
 
 Loops and their sprung mass
 ---------------------------
-Quarter car (``Design.extra["quarter_car"]``): one loop, the sprung mass of Table 5.1 and
+Quarter car (``Design.quarter_car``): one loop, the sprung mass of Table 5.1 and
 the "Initial BLF" column (k_s 15422 N/m, c 287.5 N s/m; masses nominal), the sprung-mass
-accelerometer. Vehicle (``Design.extra["vehicle_params"]``): the car-body mass m11 split
+accelerometer. Vehicle (``Design.vehicle``): the car-body mass m11 split
 over the bogies by the lever rule (front Lx2 / (Lx1 + Lx2)); each vertical damper carries
 its bogie's share split between the sides by moment balance (right, at -a: b / (a + b);
 left, at +b: a / (a + b)) over one air spring (K1, C1); each lateral damper carries its
@@ -129,7 +129,7 @@ import numpy as np
 from numba import njit
 from scipy.linalg import expm
 
-from controllers.base import Controller, Design, Measurements
+from monorail_sim.control import Controller, Design, Measurements
 
 
 def _p(default: float, unit: str, source: str, rule: str = "positive"):
@@ -427,9 +427,9 @@ def quarter_car_loops(design: Design) -> list[Loop]:
     Parameters
     ----------
     design : Design
-        With ``extra["quarter_car"]`` (:class:`~monorail_sim.reduced.QuarterCarParams`).
+        With ``quarter_car`` (:class:`~monorail_sim.reduced.QuarterCarParams`).
     """
-    qc = design.extra["quarter_car"]
+    qc = design.need("quarter_car", "BLF")
     init = qc.initial.get("blf", {})
     return [Loop(design.damper_names[0], init.get("sprung_mass", qc.sprung_mass),
                  init.get("suspension_stiffness", qc.suspension_stiffness),
@@ -442,13 +442,12 @@ def vehicle_loops(design: Design) -> list[Loop]:
     Parameters
     ----------
     design : Design
-        With ``extra["vehicle_params"]`` (:class:`~monorail_sim.vehicle.params.VehicleParams`)
-        and ``extra["accelerometers"]``; damper names ``mr_<front|rear>_<vertical_R|
+        With ``vehicle`` (:class:`~monorail_sim.vehicle.params.VehicleParams`)
+        and ``accelerometers``; damper names ``mr_<front|rear>_<vertical_R|
         lateral|vertical_L>``.
     """
-    p = design.extra["vehicle_params"]
-    accel = tuple(design.extra.get("accelerometers", ("accel_front", "accel_centre",
-                                                       "accel_rear")))
+    p = design.need("vehicle", "BLF")
+    accel = tuple(a.name for a in design.need("accelerometers", "BLF"))
     g, s, d = p.geometry, p.suspension, p.mr_dampers
     # lever rule between the bogie centres
     share = {"front": g.Lx2 / (g.Lx1 + g.Lx2), "rear": g.Lx1 / (g.Lx1 + g.Lx2)}
@@ -490,27 +489,22 @@ class BLF(Controller):
         Parameters
         ----------
         design : Design
-            ``extra`` holds ``quarter_car`` or ``vehicle_params``, and ``damper_params``
-            (the LuGre model of the design, thesis Table 2.1 scaled by ``force_scale``).
+            With ``quarter_car`` (plant quarter_car) or ``vehicle`` and ``accelerometers``,
+            and ``damper_params`` (the LuGre model of the design, thesis Table 2.1 scaled by
+            ``force_scale``).
 
         Raises
         ------
         ValueError
-            If ``extra`` lacks them.
+            If the design lacks them.
         """
         super().reset(design)
-        p, extra = self.params, design.extra
-        if "quarter_car" in extra:
-            loops = quarter_car_loops(design)
-        elif "vehicle_params" in extra:
-            loops = vehicle_loops(design)
-        else:
-            raise ValueError("BLF: Design.extra needs 'quarter_car' or 'vehicle_params'")
-        if "damper_params" not in extra:
-            raise ValueError("BLF: Design.extra needs 'damper_params' (its LuGre model)")
+        p = self.params
+        loops = quarter_car_loops(design) if design.plant == "quarter_car" else vehicle_loops(
+            design)
         self.loops = loops
         n, dt = len(loops), design.sample_time
-        lg = extra["damper_params"].lugre_scaled()
+        lg = design.need("damper_params", "BLF (its LuGre model)").lugre_scaled()
         self.mass = np.array([lp.sprung_mass for lp in loops])
         est = np.zeros((n, len(ESTIMATES)))
         est[:, 0] = [lp.stiffness for lp in loops]

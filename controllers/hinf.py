@@ -32,9 +32,8 @@ from pathlib import Path
 import numpy as np
 
 from controllers import hinf_design as hd
-from controllers.base import Controller, Design, Measurements
-from monorail_sim.dampers import desired_voltage
-from monorail_sim.dampers.lugre import z_update
+from monorail_sim.control import Controller, Design, Measurements
+from monorail_sim.dampers import desired_voltage, z_update
 from monorail_sim.reduced.elements import GRAVITY
 
 # bump when the design, its checks or the stored fields change (part of the cache key)
@@ -257,7 +256,7 @@ def design_for(model, inputs: hd.DesignInputs, timeout: float = 120.0,
 def _needs_vehicle(design: Design) -> None:
     raise ValueError(
         "hinf needs the full vehicle: the reduced 15-DOF model "
-        "(Design.extra['reduced_model']) and its six MR dampers; the quarter car "
+        "(Design.reduced_model) and its six MR dampers; the quarter car "
         f"has neither (dampers: {', '.join(design.damper_names)})")
 
 
@@ -290,11 +289,10 @@ class HInfinity(Controller):
         """
         import control
 
-        extra = design.extra
-        if "reduced_model" not in extra:
+        if design.reduced_model is None:
             _needs_vehicle(design)
         super().reset(design)
-        model = extra["reduced_model"]()
+        model = design.reduced_model()
         Ts = float(design.sample_time)
         self.result = r = design_for(model, self.params.design_inputs(Ts),
                                      timeout=self.params.timeout, folder=self.params.cache_dir)
@@ -313,7 +311,7 @@ class HInfinity(Controller):
                 f"the sampled loop (Ts = {Ts:g} s, {self.params.discretization}) is unstable "
                 f"at loop gain(s) {bad} (spectral radius {self.sampled_radius:.6f}); try "
                 f"discretization zoh, case 2 or a lower performance_scale")
-        dampers = extra.get("damper_params")
+        dampers = design.damper_params
         if dampers is None:  # the shipped damper file
             from monorail_sim.dampers import load_params
 

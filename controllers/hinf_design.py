@@ -12,7 +12,7 @@ Generalised plant, inputs [w_m (6), d (9), n (18), u (6)], outputs [z (15), y (1
          guide surface of each bogie side (8, both axles of a side together) through a
          leaky integrator to the roughness height, and the curve's unbalanced lateral
          acceleration of the three bodies' frames (1) through a 1 rad/s low-pass
-    n    sensor noise: w_n(s) (eq. 3.6) times each channel's noise scale (monorail_sim.sensors)
+    n    sensor noise: w_n(s) (eq. 3.6) times each channel's noise scale (monorail_sim.control.sensors)
     u    desired damper tensions / N_ACT (eq. 2.50 order) -> 1 ms lag (eq. 3.3) and the
          hold of the sampled loop -> the model's damper forces
     z    [z_m (6), rho W_p [body vertical acceleration, lateral acceleration, yaw rate] (3)
@@ -54,7 +54,8 @@ from pathlib import Path
 import numpy as np
 
 from monorail_sim.reduced.elements import GRAVITY, N_DOF, Builder, inertial_loads
-from monorail_sim.sensors import NOISE_DEN, NOISE_NUM, STROKE_RATE_SCALE, STROKE_SCALE
+from monorail_sim.reduced.model import accelerometer_rows
+from monorail_sim.control.sensors import NOISE_DEN, NOISE_NUM, STROKE_RATE_SCALE, STROKE_SCALE
 from monorail_sim.vehicle import names
 
 # thesis eq. 3.3: G_m(s) = N / (D s + 1) = 10 * 1360 / (0.001 s + 1)
@@ -289,9 +290,7 @@ def vehicle_plant(model, inputs: DesignInputs):
     col = {name: i for i, name in enumerate(model.disturbance_names)}
     Bu, Du, Bw, Dw = B[:, :6], D[:, :6], B[:, 6:], D[:, 6:]
     nw = Bw.shape[1]
-    z, y, yaw, pitch, roll = range(5)  # car-body DOFs (eq. 2.49 order)
-    g = model.params.geometry
-    z_site = g.floor_height - g.body_cog_height  # accelerometers, below the body COG
+    z, y, yaw, roll = 0, 1, 2, 4  # car-body DOFs (eq. 2.49 order)
     eye = np.eye(2 * n)
 
     def unit(keys):
@@ -300,23 +299,15 @@ def vehicle_plant(model, inputs: DesignInputs):
             e[col[key]] += 1.0
         return e
 
-    def accel(parts, x_extra=0.0, w_extra=0.0):
-        """Rows (state, tension, disturbance) of sum(f qdd[dof]).
-
-        qdd = A[n:] x + B[n:] [u, w].
-        """
-        return (sum(f * A[n + d] for d, f in parts) + x_extra,
-                sum(f * Bu[n + d] for d, f in parts), sum(f * Bw[n + d] for d, f in parts)
-                + w_extra)
-
-    rows = [accel([(z, 1.0)]), accel([(y, 1.0)]), (eye[n + yaw], np.zeros(6), np.zeros(nw))]
-    for x_site in (g.Lx1, 0.0, -g.Lx2):
-        rows.append(accel([(y, 1.0), (yaw, x_site), (roll, -z_site)], GRAVITY * eye[roll],
-                          unit([f"{names.CAR_BODY}/accel_y"])))
-        rows.append(accel([(z, 1.0), (pitch, -x_site)]))
-    Cy = np.vstack([np.array([r[0] for r in rows]), C[N_DOF:]])  # then strokes and rates
-    Dyu = np.vstack([np.array([r[1] for r in rows]), Du[N_DOF:]])
-    Dyw = np.vstack([np.array([r[2] for r in rows]), Dw[N_DOF:]])
+    # body vertical and lateral accelerations and yaw rate, then the accelerometers: their
+    # site accelerations, the y readings with the frame's specific force and the roll's g phi
+    Cx, Ax_u, Ax_w = accelerometer_rows(model)
+    Cx, Ax_w = Cx.copy(), Ax_w.copy()
+    Cx[0::2] += GRAVITY * eye[roll]
+    Ax_w[0::2] += unit([f"{names.CAR_BODY}/accel_y"])
+    Cy = np.vstack([A[n + z], A[n + y], eye[n + yaw], Cx, C[N_DOF:]])  # then strokes, rates
+    Dyu = np.vstack([Bu[n + z], Bu[n + y], np.zeros(6), Ax_u, Du[N_DOF:]])
+    Dyw = np.vstack([Bw[n + z], Bw[n + y], np.zeros(nw), Ax_w, Dw[N_DOF:]])
     # channel k moves the inputs Ed[:, k] r_k + Ev[:, k] r'_k
     Ed, Ev, wr = [], [], []
     for tires, amp in ((names.RUNNING_TIRES, inputs.roughness_running),

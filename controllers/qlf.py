@@ -91,7 +91,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from controllers.base import Controller, Design, Measurements
+from monorail_sim.control import Controller, Design, Measurements
 from controllers.skyhook import (
     BodyMotionEstimator,
     FilterBank,
@@ -211,7 +211,7 @@ def local_models(design: Design, initial: str = "design") -> np.ndarray:
     Parameters
     ----------
     design : Design
-        ``extra`` with ``quarter_car`` (Table 5.1) or ``reduced_model`` (the vehicle).
+        With ``quarter_car`` (Table 5.1, plant quarter_car) or ``reduced_model`` (the vehicle).
     initial : str
         ``design`` or ``thesis_table_5_1`` (quarter car: Table 5.1 Initial QLF column).
 
@@ -223,11 +223,10 @@ def local_models(design: Design, initial: str = "design") -> np.ndarray:
     Raises
     ------
     ValueError
-        If ``extra`` holds neither, or ``thesis_table_5_1`` is asked for the vehicle.
+        If the design has neither, or ``thesis_table_5_1`` is asked for the vehicle.
     """
-    extra = design.extra
-    if "quarter_car" in extra:
-        q = extra["quarter_car"]
+    if design.plant == "quarter_car":
+        q = design.need("quarter_car", "qlf")
         if initial == "thesis_table_5_1":
             i = q.initial["qlf"]
             return np.array([[i["sprung_mass"], i["suspension_stiffness"],
@@ -235,9 +234,7 @@ def local_models(design: Design, initial: str = "design") -> np.ndarray:
         return np.array([[q.sprung_mass, q.suspension_stiffness, q.suspension_damping]])
     if initial != "design":
         raise ValueError(f"initial: {initial!r} exists for the quarter car only")
-    if "reduced_model" not in extra:
-        raise ValueError("Design.extra must hold 'quarter_car' or 'reduced_model'")
-    model = extra["reduced_model"]()
+    model = design.need("reduced_model", "qlf")()
     nb = 5  # the car body's DOFs come first (thesis eq. 2.49)
     J = model.J_damper[:, :nb]
     out = np.zeros((J.shape[0], 3))
@@ -258,9 +255,7 @@ class QLF(Controller):
     def reset(self, design: Design) -> None:
         super().reset(design)
         p = self.params
-        damper = design.extra.get("damper_params")
-        if damper is None:
-            raise ValueError("qlf: Design.extra must hold 'damper_params'")
+        damper = design.need("damper_params", "qlf")
         self.a0 = damper.lugre_scaled().a0
         self.T = float(design.sample_time)
         n = len(design.damper_names)
@@ -292,7 +287,7 @@ class QLF(Controller):
         self.P = np.tile(np.eye(ni) * self.P0, (n, 1, 1))
         self.forget = math.exp(-self.T / p.forgetting_time)
         self.identify = (p.identifier == "on"
-                         or (p.identifier == "auto" and "quarter_car" in design.extra))
+                         or (p.identifier == "auto" and design.plant == "quarter_car"))
         self.z = np.zeros(n)
         self.zeta = np.zeros((3, n))
         self.r = np.zeros(n)

@@ -44,8 +44,9 @@ import numba as nb
 import numpy as np
 from scipy.linalg import expm
 
-from controllers.base import Controller, Design, Measurements
+from monorail_sim.control import Controller, Design, Measurements
 from monorail_sim.dampers import lugre, nominal_parameters
+from monorail_sim.vehicle import names
 
 #: Skyhook modes.
 MODES = ("on_off", "continuous")
@@ -245,9 +246,9 @@ def damper_geometry(design: Design) -> DamperGeometry:
     Parameters
     ----------
     design : Design
-        ``extra`` holds ``quarter_car`` (one sensor on the sprung mass, its vertical reading
-        is the damper's top motion) or ``vehicle_params`` (the layout of
-        :mod:`monorail_sim.vehicle.layout`).
+        Plant ``quarter_car`` (one sensor on the sprung mass, its vertical reading is the
+        damper's top motion) or ``vehicle`` (its ``accelerometers`` and ``dampers``
+        mounts).
 
     Returns
     -------
@@ -256,35 +257,19 @@ def damper_geometry(design: Design) -> DamperGeometry:
     Raises
     ------
     ValueError
-        If ``extra`` holds neither.
+        If the design has not the mounts.
     """
-    extra = design.extra
-    if "quarter_car" in extra:
+    if design.plant == "quarter_car":
         if len(design.damper_names) != 1:
             raise ValueError("quarter car: expected one damper, got "
                              f"{len(design.damper_names)}")
         return DamperGeometry(np.array([[0.0, 0.0, 1.0]]), np.zeros(1), np.zeros(1),
                               np.zeros(3))
-    if "vehicle_params" not in extra:
-        raise ValueError("Design.extra must hold 'quarter_car' or 'vehicle_params' "
-                         "(the geometry of the dampers and accelerometers)")
-    from monorail_sim.vehicle import layout, names
-
-    p = extra["vehicle_params"]
-    sensors = {s.name.split("/")[-1]: s.pos for s in layout.body_sites(p)}
-    acc = [sensors[a] for a in extra.get("accelerometers", names.ACCELEROMETERS)]
-    roots = layout.root_positions(p)
-    sites = {}
-    for bogie in names.BOGIES:
-        for s in layout.attachment_sites(p, bogie):
-            sites[s.name] = (s.body, s.pos)
+    acc = [a.position for a in design.need("accelerometers", "skyhook")]
+    mounts = {m.name: m for m in design.need("dampers", "skyhook")}
     nd = len(design.damper_names)
-    r = np.zeros((nd, 3))
-    n = np.zeros((nd, 3))
-    for i, d in enumerate(design.damper_names):
-        (tb, top), (bb, bottom) = sites[f"{d}/top"], sites[f"{d}/bottom"]
-        axis = (roots[tb] + top) - (roots[bb] + bottom)
-        r[i], n[i] = top, axis / np.linalg.norm(axis)
+    r = np.array([mounts[d].position for d in design.damper_names], dtype=float).reshape(nd, 3)
+    n = np.array([mounts[d].axis for d in design.damper_names], dtype=float).reshape(nd, 3)
     eye = np.eye(3)
     rows = [np.concatenate([eye[j], np.cross(pk, eye[j])]) for pk in acc for j in range(3)]
     M = np.vstack(rows + [np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0])])
@@ -342,7 +327,7 @@ class BodyMotionEstimator:
         # specific force of the body at rest (z channels of the vehicle's accelerometers);
         # the quarter car's reading is already relative to its static equilibrium
         self.gravity = np.zeros(na)
-        if "vehicle_params" in design.extra and "quarter_car" not in design.extra:
+        if design.plant == "vehicle":
             self.gravity[2::3] = STANDARD_GRAVITY
         self.G = np.ascontiguousarray(np.hstack([G_acc, G_stroke]) if self.use_strokes
                                       else G_acc)
@@ -466,9 +451,7 @@ class Skyhook(Controller):
     def reset(self, design: Design) -> None:
         super().reset(design)
         p = self.params
-        self.damper = design.extra.get("damper_params")
-        if self.damper is None:
-            raise ValueError("skyhook: Design.extra must hold 'damper_params'")
+        self.damper = design.need("damper_params", "skyhook")
         self.model = self.damper.lugre_scaled()
         self.a0 = self.model.a0
         _, theta2 = nominal_parameters(self.damper)

@@ -1,10 +1,10 @@
 """The co-simulation loop of the full 38-DOF vehicle.
 
-One loop owns the order of everything that happens in a physics step (after dm_control's
-environment loop); tires, drive, dampers and wind are called by it and never call each
-other. The secondary suspension, the tire contact, the crosswind and the drive run inside
-MuJoCo as engine plugins (``monorail.bushing``, ``monorail.guideway_contact``,
-``monorail.crosswind``, ``monorail.drive``: passive forces of ``mj_step1``):
+The physics is MuJoCo's: the secondary suspension, the tire contact, the crosswind and the
+drive run inside it as engine plugins (``monorail.bushing``, ``monorail.guideway_contact``,
+``monorail.crosswind``, ``monorail.drive``: passive forces of ``mj_step1``), the MR dampers
+as actuator plugins (``monorail.mr_damper``). This loop owns the order of a step and closes
+the control loop (:class:`~monorail_sim.control.ControlLoop`) at its samples:
 
     mj_step1 (positions, velocities; suspension, tires, wind, drive; the dampers' LVDTs) ->
     controller sample (writes d.ctrl, the damper voltages) -> mj_step2 (the
@@ -27,23 +27,21 @@ import mujoco
 import mujoco.rollout as rollout
 import numpy as np
 
-from controllers.base import Design
 from monorail_sim import contact, drive, registry
 from monorail_sim.dampers import actuator as damper_actuator
-from monorail_sim.dampers import load_params as load_damper_params
-from monorail_sim.sensors import Sensors
-from monorail_sim.wind import Wind
+from monorail_sim.control import ControlError, ControlLoop
+from monorail_sim.control.design import vehicle_design
 from monorail_sim.channels import Channels, body_motion
+from monorail_sim.model import DivergenceError
 from monorail_sim.result import ChannelBuffer, Poses, RunResult
 from monorail_sim.suspension import Suspension
 from monorail_sim.tireset import GROUPS, TireSet
 from monorail_sim.track import guideway_file
 from monorail_sim.track import kernels as track_kernels
 from monorail_sim.track.alignment import Alignment
-from monorail_sim.track.roughness import Roughness
 from monorail_sim.vehicle import names
 from monorail_sim.vehicle.mjcf import CONTACT_INSTANCE, DRIVE_INSTANCE, WIND_INSTANCE, build_model
-from monorail_sim.vehicle.params import load_params
+from monorail_sim.world import World
 
 # Run-in ahead of the settling start: the rear guide tires stand Lx2 + Lx4 = 6.05 m behind
 # the car body's COG; 12 m keeps every tire on the beam with margin.
@@ -77,14 +75,6 @@ def _run_out(last, speed: float):
     return SimpleNamespace(type="straight", length=length)
 
 
-class DivergenceError(RuntimeError):
-    """The simulation left the physical range; ``result`` holds what was computed."""
-
-    def __init__(self, message: str, result: RunResult):
-        super().__init__(message)
-        self.result = result
-
-
 @dataclass(frozen=True)
 class Switches:
     """Parts of the physics that a check can switch off (all on in a normal run).
@@ -113,13 +103,24 @@ class CoSimulation:
         Vehicle parameters; default: the scenario's vehicle file.
     switches : Switches, optional
         Physics switches for checks.
+    world : World, optional
+        The run's parameters, dampers, guideway and wind (``monorail_sim.world``); built
+        from the scenario (and ``params``) when omitted.
+    controller : Controller, optional
+        The scenario's controller, not yet reset; default: the one the scenario names.
     """
 
-    def __init__(self, scenario, params=None, switches: Switches = Switches()):
+    name = "full"
+
+    def __init__(self, scenario, params=None, switches: Switches = Switches(), world=None,
+                 controller=None):
         scenario.require_route("the full model")
         self.scenario = scenario
-        self.params = params if params is not None else load_params(scenario.vehicle)
+        self.world = world if world is not None else World.build(scenario, params)
+        self.params = self.world.params
         self.switches = switches
+        self.controller = (controller if controller is not None
+                           else registry.controller(scenario.controller))
         self.dt = float(scenario.physics_step)
         v = float(scenario.speed)
         self.run_in = v * float(scenario.settle) + RUN_IN_MARGIN
@@ -136,7 +137,7 @@ class CoSimulation:
             track_kernels.GW, *self._rough)
         self.tires = TireSet.build(build_model(self.params), self.params, scenario.tires,
                                    float(scenario.preload))
-        self.wind = Wind.from_scenario(scenario, self.params)
+        self.wind = self.world.wind
         # MuJoCo's clock starts with the settling: run time 0 is after its last step
         run_start = _settle_steps(float(scenario.settle), self.dt) * self.dt
         self.model = build_model(self.params, **self.plugin_configs(self.guideway_file,
@@ -187,24 +188,16 @@ class CoSimulation:
         """The controller plugin and the MR dampers the model is built with (removed when
         the controller does not attach them)."""
         sc = self.scenario
-        self.controller = registry.controller(sc.controller)
         self.dampers_attached = bool(type(self.controller).attached)
-        self.damper_params = load_damper_params(sc.dampers.params)
-        if sc.dampers.force_scale is not None:
-            self.damper_params = self.damper_params.with_scale(sc.dampers.force_scale)
+        self.damper_params = self.world.damper_params
         self.damper_setup = damper_actuator.Setup(sc.dampers.model, self.damper_params,
                                                   removed=not self.dampers_attached)
         return self.damper_setup
 
     def _setup_control(self) -> None:
-        """The six MR dampers' actuators (monorail.mr_damper) and the sensors."""
+        """The six MR dampers' actuators (monorail.mr_damper) and the control loop."""
         sc = self.scenario
         self.dampers = damper_actuator.DamperActuators.find(self.model, names.MR_DAMPERS)
-        rate = float(sc.sensors.rate)
-        self.sample_time = 1.0 / rate
-        self.sample_every = max(1, int(round(self.sample_time / self.dt)))
-        self.sensors = Sensors(len(names.ACCELEROMETERS), len(names.MR_DAMPERS), self.sample_time,
-                               sc.sensors.noise, int(sc.seed))
         params, speed = self.params, float(sc.speed)
 
         def reduced_model():
@@ -212,20 +205,12 @@ class CoSimulation:
 
             return ReducedModel.from_params(params, speed=speed)
 
-        self.design = Design(
-            sample_time=self.sample_time, damper_names=tuple(names.MR_DAMPERS),
-            v_max=float(self.damper_params.v_max),
-            extra={"vehicle_params": params, "damper_params": self.damper_params,
-                   "damper_model": sc.dampers.model, "speed": speed,
-                   "reduced_model": reduced_model,
-                   "accelerometers": tuple(names.ACCELEROMETERS)})
-        self.controller.reset(self.design)
+        design = vehicle_design(params, self.damper_params, sc.dampers.model, speed,
+                                1.0 / float(sc.sensors.rate), reduced_model)
+        self.control = ControlLoop(self.controller, design, self.dt, sc.sensors.noise,
+                                   int(sc.seed), sc.controller.name)
         n = len(names.MR_DAMPERS)
         self._stroke, self._stroke_rate = np.zeros(n), np.zeros(n)
-        self._voltage = np.zeros(n)
-        state = self.controller.internal_state()
-        self.controller_states = tuple(state)
-        self._controller_values = np.array([float(v) for v in state.values()], dtype=float)
         self._steps = 0
 
     def _sample(self) -> None:
@@ -235,27 +220,18 @@ class CoSimulation:
         np.subtract(d.sensordata[length], self.dampers.installed_length, out=self._stroke)
         self._stroke_rate[:] = d.sensordata[rate]
         accel = d.sensordata[self._accel_index].reshape(-1, 3)
-        meas = self.sensors.sample(self.time, accel, self._stroke, self._stroke_rate)
-        v = np.asarray(self.controller.step(meas), dtype=float)
-        if v.shape != self._voltage.shape or not np.isfinite(v).all():
-            raise _Diverged(f"controller {self.scenario.controller.name} returned {v!r}; "
-                            f"expected {self._voltage.size} finite voltages")
-        self._voltage[:] = v
-        # held until the next sample; the plugin clips to [0, v_max] and counts
-        self.data.ctrl[self.dampers.ctrl] = v
         try:
-            self.controller.internal_values(self._controller_values)
-        except ValueError as exc:
-            raise _Diverged(f"controller {self.scenario.controller.name} {exc} (they were "
-                            f"{self.controller_states})") from None
-
+            v = self.control.sample(self.time, accel, self._stroke, self._stroke_rate)
+        except ControlError as exc:
+            raise _Diverged(str(exc)) from None
+        # held until the next sample; the plugin clips to [0, v_max] and counts
+        d.ctrl[self.dampers.ctrl] = v
 
     def _roughness_table(self):
         total = self.alignment.length
-        if self.scenario.roughness is None:
+        rough = self.world.guideway.roughness  # the scenario's, built once for the run
+        if rough is None:
             return np.zeros((6, 2)), np.zeros((6, 2)), 0.0, total
-        section = self.scenario.roughness.model_dump(by_alias=True, exclude_none=True)
-        rough = Roughness.from_config(section, seed=self.scenario.seed)
         table = rough.tabulate(total, ROUGHNESS_DS, start=-self.run_in)
         # the kernel works in run-in stations (route station + run_in)
         return table.z, table.dzds, table.s0 + self.run_in, table.ds
@@ -328,7 +304,8 @@ class CoSimulation:
         dm = self.dampers
         self._lvdt_index = (dm.sensors[:, 0], dm.sensors[:, 1])
         self.record = Channels(self.model, self.tires.names, self.suspension.names, dm,
-                               self.controller_states, self.controller.state_units(),
+                               self.control.states, dict(zip(self.control.states,
+                                                             self.control.state_units())),
                                self.run_in)
 
     def _static_sag(self) -> dict[str, float]:
@@ -370,7 +347,7 @@ class CoSimulation:
         mujoco.mj_forward(m, d)
         self.time = -float(self.scenario.settle)
         check = max(1, int(round(MOTION_CHECK / self.dt)))
-        if type(self.controller).sampled:
+        if self.control.sampled:
             while self.time < -0.5 * self.dt:
                 self.step()
                 if self._steps % check == 0:
@@ -430,7 +407,7 @@ class CoSimulation:
         damper voltages, mj_step2), otherwise it is one mj_step.
         """
         m, d = self.model, self.data
-        if self._steps % self.sample_every == 0:
+        if self.control.due(self._steps):
             mujoco.mj_step1(m, d)
             self._check_contact()
             self._sample()
@@ -487,7 +464,7 @@ class CoSimulation:
         """Bodies whose world poses are recorded: car body, bogies, then every wheel."""
         return BODIES + tuple(self.tires.names)
 
-    def run(self, duration: float | None = None, progress=None, sinks=(),
+    def run(self, duration: float | None = None, progress=None, record=None, sinks=(),
             flush_every: float = 0.5) -> RunResult:
         """Run from t = 0 for ``duration`` seconds (default: the scenario's) and record.
 
@@ -497,6 +474,9 @@ class CoSimulation:
             Recorded time [s]; default ``scenario.end_time`` (the route's end at speed).
         progress : callable, optional
             Called as ``progress(t, t_end)`` about 20 times a simulated second.
+        record : callable, optional
+            ``record(channel_names, units, body_names)`` returns recorders to add to
+            ``sinks`` (the protocol of :mod:`monorail_sim.model`).
         sinks : sequence of recorders
             Each gets ``write_samples(time, rows)`` and ``write_poses(time, pos, quat)``
             with the new samples every ``flush_every`` simulated seconds and at the end, so
@@ -515,6 +495,8 @@ class CoSimulation:
         t_end = float(self.scenario.end_time if duration is None else duration)
         n_steps = int(round(t_end / self.dt))
         names_, units = self.channels()
+        if record is not None:
+            sinks = [*sinks, *record(names_, units, list(self.pose_names()))]
         buf = ChannelBuffer(names_, units, n_steps)
         pose_every = max(1, int(round(1.0 / (float(self.scenario.outputs.pose_rate) * self.dt))))
         n_poses = n_steps // pose_every + 1
@@ -530,8 +512,8 @@ class CoSimulation:
         raw_q = np.empty((flush, m.nq))
         raw_s = np.empty((flush, m.nsensordata))
         raw_p = np.empty((flush, m.npluginstate))
-        raw_c = np.empty((flush, self._voltage.size))
-        raw_k = np.empty((flush, self._controller_values.size))
+        raw_c = np.empty((flush, self.control.voltage.size))
+        raw_k = np.empty((flush, self.control.values.size))
         wall = _time.perf_counter()
         self.time = 0.0 if abs(self.time) < 0.5 * self.dt else self.time
         n_pose = 0
@@ -589,7 +571,7 @@ class CoSimulation:
         mujoco.mj_kinematics(m, d)
         take_pose()
         k = 0
-        open_loop = not type(self.controller).sampled
+        open_loop = not self.control.sampled
         try:
             if self._settle_error is not None:
                 raise self._settle_error
@@ -599,8 +581,8 @@ class CoSimulation:
                     c = min(every, flush - k, n_steps - i)
                     kept, failure = self._rollout(c, raw_q[k:], raw_s[k:], raw_p[k:],
                                                   pose_every, i, take_pose_of)
-                    raw_c[k:k + kept] = self._voltage
-                    raw_k[k:k + kept] = self._controller_values
+                    raw_c[k:k + kept] = self.control.voltage
+                    raw_k[k:k + kept] = self.control.values
                     k += kept
                     i += kept
                     if failure is not None:
@@ -610,8 +592,8 @@ class CoSimulation:
                     self.step()
                     raw_s[k] = d.sensordata
                     raw_p[k] = d.plugin_state
-                    raw_c[k] = self._voltage
-                    raw_k[k] = self._controller_values
+                    raw_c[k] = self.control.voltage
+                    raw_k[k] = self.control.values
                     k += 1
                     i += 1
                     if i % pose_every == 0:
@@ -707,7 +689,7 @@ class CoSimulation:
             "tires": {g: sc.tires.__getattribute__(g).model for g in GROUPS},
             "preload": sc.preload, "wall_time": wall, "time_reached": self.time,
             "dampers": sc.dampers.model if self.dampers_attached else "removed",
-            "sample_time": self.sample_time, "sensor_noise": sc.sensors.noise,
+            "sample_time": self.control.design.sample_time, "sensor_noise": sc.sensors.noise,
             "voltage_clipped_samples": [
                 int(c) for c in self.data.plugin_state[self.dampers.index("clipped_steps")]],
         }

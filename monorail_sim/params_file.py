@@ -116,7 +116,7 @@ def parse(text: str, filename: str, error_type: type = ParameterError) -> tuple[
     error_type
         Invalid YAML, a duplicate key, or a document its aliases make too large.
     """
-    from monorail_sim.scenario.lines import TooLarge, check_size
+    from monorail_sim.yaml_lines import TooLarge, check_size
 
     try:
         root = yaml.compose(text, Loader=_LOADER)

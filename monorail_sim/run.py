@@ -15,7 +15,7 @@ import numpy as np
 
 from monorail_sim import __version__
 from monorail_sim.folder import locked
-from monorail_sim.cosim import CoSimulation, DivergenceError
+from monorail_sim.model import DivergenceError
 from monorail_sim.result import RunResult
 from monorail_sim.scenario import ScenarioWarning, override, to_data
 
@@ -55,37 +55,33 @@ def summarise(result: RunResult) -> dict:
     return {"channels": figures, "tires": tires}
 
 
-def scenario_metrics(scenario, result: RunResult, region=None) -> dict:
+def scenario_metrics(scenario, result: RunResult, region=None, world=None) -> dict:
     """The metrics of a run (``monorail_sim.metrics``), over the scenario's region.
 
     ``region`` overrides the scenario's ``metrics.region`` (``straight``, ``transition``,
-    ``circular`` or a station range [m]).
+    ``circular`` or a station range [m]; on the quarter car a road stage or a time window
+    [s]). ``world`` is the run's (:class:`~monorail_sim.world.World`), built when omitted.
     """
     from monorail_sim.metrics import compute_metrics
-    from monorail_sim.track.guideway import Guideway
+    from monorail_sim.world import World
 
     if region is None and scenario.metrics is not None:
         region = scenario.metrics.region
     if isinstance(region, list):
         region = tuple(region)
+    world = World.build(scenario) if world is None else world
     try:
-        if scenario.model == "quarter_car":  # a road stage or a time window
-            if region is not None:
-                start, end = (scenario.road_stages()[region] if isinstance(region, str)
-                              else region)
-                result = result.window(start, end)
-            return compute_metrics(result)
-        from monorail_sim.vehicle.params import load_params
-
-        return compute_metrics(result, Guideway.from_scenario(scenario), region,
-                               vehicle_params=load_params(scenario.vehicle))
+        return compute_metrics(result, world.guideway, region, **world.metric_params())
     except (KeyError, ValueError) as exc:  # e.g. a run stopped after a sample or two: say why
         return {"error": f"metrics not computed: {exc}"}
 
 
-def stage_metrics(scenario, result: RunResult) -> dict:
-    """Quarter car: the metrics of every stage of its road (Table 5.2-5.4), by stage name."""
-    return {stage: scenario_metrics(scenario, result, stage) for stage in scenario.road_stages()}
+def stage_metrics(scenario, result: RunResult, world=None) -> dict:
+    """The metrics of every stage of a road (quarter car, Table 5.2-5.4), by stage name."""
+    from monorail_sim.world import World
+
+    world = World.build(scenario) if world is None else world
+    return {stage: scenario_metrics(scenario, result, stage, world) for stage in world.stages}
 
 
 def run_scenario(scenario, out: Path | None = None, duration: float | None = None,
@@ -154,25 +150,27 @@ def _write_summary(out: Path, summary: dict) -> None:
 
 
 def _run(scenario, out, duration, progress, region, wall, stop) -> tuple[RunResult, dict]:
-    try:  # set-up and settling: a signal raises _Interrupted out of them
+    from monorail_sim import models
+    from monorail_sim.world import World
+
+    world = None
+    try:  # set-up (and the full model's settling): a signal raises _Interrupted out of them
         stop.set_up()
-        if scenario.model == "full":
-            sim = CoSimulation(scenario)
-            setup = time.perf_counter() - wall
-            stop.sim = sim  # from here a signal ends the loop after its step
-            recorders = _open_recorders(scenario, sim, out)
-            try:
-                result = sim.run(duration=duration, progress=progress, sinks=recorders)
-            except DivergenceError as exc:
-                result = exc.result
-            stop.writing()  # from here a signal waits for the writing (0.1 s) to end
-            for rec in recorders:
-                rec.close(result.status, result.message, result.meta)
-            sim_time = float(result.meta.get("time_reached", 0.0))
-            controller_report = sim.controller.summary()
-        else:  # the other models return their result whole: a signal drops it
-            setup, sim_time, result, controller_report = _run_other(scenario, out, duration)
-            stop.writing()
+        world = World.build(scenario)
+        model = models.build(scenario, world)
+        setup = time.perf_counter() - wall
+        stop.sim = model  # from here a signal ends the loop after its step
+        recorders = []
+        try:
+            result = model.run(duration=duration, progress=progress,
+                               record=_recorder(scenario, world, out, recorders))
+        except DivergenceError as exc:
+            result = exc.result
+        stop.writing()  # from here a signal waits for the writing (0.1 s) to end
+        for rec in recorders:
+            rec.close(result.status, result.message, result.meta)
+        sim_time = float(result.meta.get("time_reached", 0.0))
+        controller_report = model.controller.summary()
     except _Interrupted as exc:
         setup = sim_time = 0.0
         controller_report = {}
@@ -180,7 +178,9 @@ def _run(scenario, out, duration, progress, region, wall, stop) -> tuple[RunResu
                            "interrupted", str(exc))
     wall = time.perf_counter() - wall
     run_wall = result.meta.get("wall_time", wall)
-    metrics = scenario_metrics(scenario, result, region)
+    metrics = (scenario_metrics(scenario, result, region, world) if world is not None
+               else {"error": "metrics not computed: nothing was recorded"})
+    stages = stage_metrics(scenario, result, world) if world and world.stages else None
     summary = {
         "scenario": scenario.name,
         "scenario_file": str(getattr(scenario, "source_path", "") or ""),
@@ -196,7 +196,7 @@ def _run(scenario, out, duration, progress, region, wall, stop) -> tuple[RunResu
         "setup_and_settle_s": setup,
         "real_time_factor": sim_time / run_wall if run_wall > 0 else None,
         "metrics": metrics,
-        **({"stage_metrics": stage_metrics(scenario, result)} if scenario.road else {}),
+        **({"stage_metrics": stages} if stages is not None else {}),
         "controller_report": controller_report,
         "figures": summarise(result),
         "versions": {"monorail_sim": __version__, "python": platform.python_version(),
@@ -208,30 +208,6 @@ def _run(scenario, out, duration, progress, region, wall, stop) -> tuple[RunResu
         result.status = summary["status"] = "interrupted"
         summary["message"] = result.message
     return result, summary
-
-
-def _run_other(scenario, out, duration) -> tuple[float, float, RunResult, dict]:
-    """The reduced or quarter-car run, recorded whole: (set-up, simulated time, result,
-    controller report)."""
-    if scenario.model == "reduced":
-        from monorail_sim import reduced
-
-        result, controller_report = reduced.run(scenario, duration=duration), {}
-    else:
-        from monorail_sim.quarter_loop import run_quarter_car_scenario
-
-        result, controller_report = run_quarter_car_scenario(scenario, duration)
-    sim_time = float(result.time[-1]) if result.time.size else 0.0
-    if out is not None and (scenario.outputs.mcap or scenario.outputs.rerun):
-        from monorail_sim.record import write_result
-        from monorail_sim.track.guideway import Guideway
-
-        write_result(result, out, guideway=(Guideway.from_scenario(scenario)
-                                            if scenario.track is not None else None),
-                     scenario_text=getattr(scenario, "source_text", "") or "",
-                     params_text=_params_text(scenario), mcap=scenario.outputs.mcap,
-                     rerun=scenario.outputs.rerun)
-    return 0.0, sim_time, result, controller_report
 
 
 def with_duration(scenario, duration: float):
@@ -247,26 +223,26 @@ def with_duration(scenario, duration: float):
         return override(scenario, {"duration": duration})
 
 
-def _params_text(scenario) -> str:
-    return Path(scenario.vehicle).read_text()
-
-
-def _open_recorders(scenario, sim, out) -> list:
-    """The run's MCAP and Rerun recorders (``outputs.mcap``, ``outputs.rerun``)."""
+def _recorder(scenario, world, out, opened: list):
+    """The ``record`` callback of the model protocol: the run's MCAP and Rerun recorders
+    (``outputs.mcap``, ``outputs.rerun``), appended to ``opened``; None without them."""
     if out is None or not (scenario.outputs.mcap or scenario.outputs.rerun):
-        return []
+        return None
     from monorail_sim.record import open_recorders
-    from monorail_sim.track.guideway import Guideway
 
-    names, units = sim.channels()
-    meta = {"scenario": scenario.name, "model": "full", "controller": scenario.controller.name,
-            "seed": scenario.seed, "physics_step": sim.dt}
-    return [open_recorders(out, meta=meta, channel_names=names, units=units,
-                           body_names=list(sim.pose_names()),
-                           guideway=Guideway.from_scenario(scenario),
-                           scenario_text=getattr(scenario, "source_text", "") or "",
-                           params_text=_params_text(scenario), mcap=scenario.outputs.mcap,
-                           rerun=scenario.outputs.rerun)]
+    def record(names, units, bodies) -> list:
+        meta = {"scenario": scenario.name, "model": scenario.model,
+                "controller": scenario.controller.name, "seed": scenario.seed,
+                "physics_step": scenario.physics_step}
+        rec = open_recorders(out, meta=meta, channel_names=list(names), units=list(units),
+                             body_names=list(bodies), guideway=world.guideway,
+                             scenario_text=getattr(scenario, "source_text", "") or "",
+                             params_text=Path(scenario.vehicle).read_text(),
+                             mcap=scenario.outputs.mcap, rerun=scenario.outputs.rerun)
+        opened.append(rec)
+        return [rec]
+
+    return record
 
 
 def load_run(path) -> RunResult:

@@ -50,7 +50,7 @@ from monorail_sim.progress import clock
 from monorail_sim.scenario import Scenario, ScenarioError, load, override, parse_path
 from monorail_sim.scenario.base import StrictModel, quantity, rule_error
 from monorail_sim.scenario.errors import format_path
-from monorail_sim.scenario.lines import DocumentError, LineMap, parse
+from monorail_sim.yaml_lines import DocumentError, LineMap, parse
 from monorail_sim.scenario.messages import convert
 from monorail_sim.scenario.schema import check_file_name
 

@@ -11,7 +11,7 @@ import pytest
 from conftest import ROOT
 from scipy import signal
 
-from controllers.base import Design
+from monorail_sim.control import Design
 from controllers.basic import Constant, Passive
 from controllers.blf import (
     BLF,
@@ -22,8 +22,9 @@ from controllers.blf import (
     vehicle_loops,
 )
 from monorail_sim.dampers import load_params as load_damper_params
-from monorail_sim.quarter_loop import run_quarter_car
-from monorail_sim.reduced import iso8608_road, load_quarter_car
+from monorail_sim.quarter_car.loop import run_quarter_car
+from monorail_sim.quarter_car.params import load_quarter_car
+from monorail_sim.quarter_car.road import iso8608_road
 from monorail_sim.vehicle import names
 
 QC = load_quarter_car()
@@ -68,8 +69,8 @@ def test_defaults_are_table_5_5_with_units_and_sources():
         BLFParams(gamma1=-1.0)
     with pytest.raises(ValueError, match="unknown parameter.*kapa1"):
         BLF.from_config({"kapa1": 800})
-    with pytest.raises(ValueError, match="quarter_car' or 'vehicle_params"):
-        BLF(BLFParams()).reset(Design(0.001, ("d",), 2.0, {"damper_params": DAMPER}))
+    with pytest.raises(ValueError, match=r"BLF needs Design.vehicle"):
+        BLF(BLFParams()).reset(Design(0.001, ("d",), 2.0, damper_params=DAMPER))
 
 
 def test_filter_rate_dead_zone_and_growth():
@@ -84,11 +85,10 @@ def test_filter_rate_dead_zone_and_growth():
 
 
 def test_vehicle_loops_split_the_body_mass():
+    from monorail_sim.control.design import vehicle_design
     from monorail_sim.vehicle.params import load_params
 
-    vp = load_params()
-    design = Design(0.001, names.MR_DAMPERS, 2.0,
-                    {"vehicle_params": vp, "accelerometers": names.ACCELEROMETERS})
+    design = vehicle_design(load_params(), DAMPER, "lugre", 15.0, 0.001, None)
     loops = {lp.name: lp for lp in vehicle_loops(design)}
     # by hand: 14220 kg, Lx1 = Lx2 = 4.8 m -> 7110 kg per bogie; a = b = 0.6 m -> 3555 kg
     assert loops["mr_front_vertical_R"].sprung_mass == pytest.approx(3555.0)
@@ -305,9 +305,9 @@ def test_internal_values_copy_the_named_states_in_order():
         sim = CoSimulation(sc)
     for _ in range(200):
         sim.step()
-    out = np.full(len(sim.controller_states), np.nan)
+    out = np.full(len(sim.control.states), np.nan)
     sim.controller.internal_values(out)
     state = sim.controller.internal_state()
-    assert tuple(state) == sim.controller_states
+    assert tuple(state) == sim.control.states
     np.testing.assert_array_equal(out, np.array(list(state.values())))
     assert out[-1] == state["samples"] > 0

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from controllers.base import Controller, Measurements
+from monorail_sim.control import Controller, Measurements
 from monorail_sim import registry
 from monorail_sim.cosim import CoSimulation
 from monorail_sim.scenario import loads

@@ -13,7 +13,7 @@ import pytest
 
 from controllers import hinf
 from controllers import hinf_design as hd
-from controllers.base import Design, Measurements
+from monorail_sim.control import Design, Measurements
 from monorail_sim.reduced import ReducedModel
 
 SKIP = "the H-infinity synthesis needs slycot: pip install monorail-sim[hinf]"
@@ -202,7 +202,7 @@ def test_cache_folder(monkeypatch, tmp_path):
 def test_quarter_car_is_refused():
     controller = hinf.HInfinity.from_config({})
     design = Design(sample_time=1e-3, damper_names=("damper",), v_max=2.0,
-                    extra={"quarter_car": object()})
+                    plant="quarter_car", quarter_car=object())
     with pytest.raises(ValueError, match="reduced 15-DOF model"):
         controller.reset(design)
 
@@ -211,7 +211,7 @@ def test_missing_slycot_names_the_extra(model, tmp_path, monkeypatch):
     monkeypatch.setenv("MONORAIL_SIM_CACHE", str(tmp_path))  # an empty cache
     monkeypatch.setitem(sys.modules, "slycot", None)  # import slycot -> ImportError
     design = Design(sample_time=1e-3, damper_names=tuple(f"d{i}" for i in range(6)),
-                    v_max=2.0, extra={"reduced_model": lambda: model})
+                    v_max=2.0, reduced_model=lambda: model)
     with pytest.raises(ImportError, match=r"pip install monorail-sim\[hinf\]"):
         hinf.HInfinity.from_config(QUICK).reset(design)
 
@@ -252,7 +252,7 @@ def run_r200(params, duration):
 
 def check_run(sim, r):
     v_max = sim.damper_params.v_max
-    for d in sim.design.damper_names:
+    for d in sim.control.design.damper_names:
         v = r[f"damper/{d}/voltage_command"]
         assert v.min() >= 0.0 and v.max() <= v_max
         assert np.all(np.isfinite(r[f"damper/{d}/force"]))

@@ -15,7 +15,7 @@ from scipy import signal
 import monorail_sim.metrics as metrics
 from monorail_sim.metrics import comfort_series, compute_metrics, iso2631, stats
 from monorail_sim.metrics.reference import METRICS, metrics_reference
-from monorail_sim.reduced.quarter_car import load_quarter_car
+from monorail_sim.quarter_car.params import load_quarter_car
 from monorail_sim.result import RunResult
 from monorail_sim.track.alignment import Alignment
 

@@ -9,12 +9,13 @@ import warnings
 import numpy as np
 import pytest
 
-from controllers.base import Design
+from monorail_sim.control import Design
 from controllers.basic import Constant, Passive
 from controllers.qlf import QLF, QLFParams, _qlf_step, local_models
 from monorail_sim.dampers import load_params, nominal_parameters
-from monorail_sim.quarter_loop import run_quarter_car
-from monorail_sim.reduced import iso8608_road, load_quarter_car
+from monorail_sim.quarter_car.loop import run_quarter_car
+from monorail_sim.quarter_car.params import load_quarter_car
+from monorail_sim.quarter_car.road import iso8608_road
 from monorail_sim.vehicle import names
 
 SCENARIO = "scenarios/thesis_sec6_1_r200_passive.yaml"
@@ -184,7 +185,7 @@ def test_vehicle_local_models_are_apparent_mass_and_point_stiffness():
 
     p = vehicle_params()
     model = ReducedModel.from_params(p, speed=15.0)
-    loc = local_models(Design(0.001, names.MR_DAMPERS, 2.0, {"reduced_model": lambda: model}))
+    loc = local_models(Design(0.001, names.MR_DAMPERS, 2.0, reduced_model=lambda: model))
     b, g, d = p.body, p.geometry, p.mr_dampers
     # a vertical damper top at (Lx1, -a): 1 / m_app = 1/m + Lx1^2 / Iyy + a^2 / Ixx
     m_vert = 1.0 / (1.0 / b.mass + g.Lx1 ** 2 / b.Iyy + d.a ** 2 / b.Ixx)

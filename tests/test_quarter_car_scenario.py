@@ -12,8 +12,10 @@ from click.testing import CliRunner
 from conftest import ROOT
 from monorail_sim.cli import main
 from monorail_sim.metrics import compute_metrics
-from monorail_sim.quarter_loop import run_quarter_car, scenario_road
-from monorail_sim.reduced.quarter_car import QuarterCar, iso8608_road, load_quarter_car
+from monorail_sim.quarter_car.loop import run_quarter_car, scenario_road
+from monorail_sim.quarter_car.model import QuarterCar
+from monorail_sim.quarter_car.params import load_quarter_car
+from monorail_sim.quarter_car.road import iso8608_road
 from monorail_sim.run import run_scenario
 from monorail_sim.scenario import ScenarioError, loads, override
 from monorail_sim.scenario.schema import SHIPPED_QUARTER_CAR

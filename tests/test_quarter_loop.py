@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from controllers.basic import Constant, Passive, Uncontrolled
-from monorail_sim.quarter_loop import run_quarter_car
-from monorail_sim.reduced import iso8608_road, load_quarter_car
+from monorail_sim.quarter_car.loop import run_quarter_car
+from monorail_sim.quarter_car.params import load_quarter_car
+from monorail_sim.quarter_car.road import iso8608_road
 
 
 @pytest.fixture(scope="module")

@@ -12,22 +12,20 @@ from scipy.linalg import expm
 from scipy.signal import welch
 
 from monorail_sim import scenario
+from monorail_sim.quarter_car.model import QuarterCar, QuarterCarSimulation
+from monorail_sim.quarter_car.params import load_quarter_car
+from monorail_sim.quarter_car.road import iso8608_road, thesis_road
 from monorail_sim.reduced import (
     DOF_NAMES,
-    QuarterCar,
-    QuarterCarSimulation,
     ReducedModel,
     ReducedSimulation,
     discretize,
     disturbance_names,
-    iso8608_road,
-    load_quarter_car,
     run,
-    thesis_road,
     track_at,
 )
 from monorail_sim.reduced.model import GRAVITY
-from monorail_sim.reduced.quarter_car import CHANNELS
+from monorail_sim.quarter_car.model import CHANNELS
 from monorail_sim.reduced.simulate import zoh_response
 from monorail_sim.track.guideway import Guideway
 from monorail_sim.vehicle.params import load_params
@@ -352,11 +350,14 @@ def test_step_interface_matches_the_vectorised_run_with_forces():
 
 
 def test_zero_inputs_on_a_straight_give_exactly_zero():
+    # at rest in the static equilibrium: no motion, no damper force; the accelerometers'
+    # vertical axes read the specific force of gravity alone
     res = run(scenario.loads(STRAIGHT))
     for name in res.names:
         if name.endswith("station") or name == "speed":
             continue
-        assert np.all(res[name] == 0.0), name
+        expected = GRAVITY if name.endswith(("/z", "/track_z")) else 0.0
+        assert np.all(res[name] == expected), name
 
 
 # ---- disturbances ------------------------------------------------------------------------

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from controllers.base import Controller
+from monorail_sim.control import Controller
 from controllers.basic import Passive
 
 from monorail_sim.cli import main

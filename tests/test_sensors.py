@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import signal
 
-from monorail_sim.sensors import STROKE_SCALE, Sensors
+from monorail_sim.control.sensors import STROKE_SCALE, Sensors
 
 
 def _noise(seed, n=2**16, dt=1e-3, kind="thesis_eq3_6"):

@@ -8,7 +8,7 @@ import warnings
 import numpy as np
 import pytest
 
-from controllers.base import Design
+from monorail_sim.control import Design
 from controllers.basic import Passive
 from controllers.skyhook import (
     FilterBank,
@@ -17,8 +17,9 @@ from controllers.skyhook import (
     damper_geometry,
     motion_filter,
 )
-from monorail_sim.quarter_loop import run_quarter_car
-from monorail_sim.reduced import iso8608_road, load_quarter_car
+from monorail_sim.quarter_car.loop import run_quarter_car
+from monorail_sim.quarter_car.params import load_quarter_car
+from monorail_sim.quarter_car.road import iso8608_road
 from monorail_sim.vehicle import names
 
 SCENARIO = "scenarios/thesis_sec6_1_r200_passive.yaml"
@@ -87,11 +88,11 @@ def test_motion_filter_outputs_are_derivatives_of_each_other():
 
 
 def vehicle_design():
+    from monorail_sim.control import design
+    from monorail_sim.dampers import load_params as load_damper
     from monorail_sim.vehicle.params import load_params
 
-    return Design(sample_time=0.001, damper_names=names.MR_DAMPERS, v_max=2.0,
-                  extra={"vehicle_params": load_params(),
-                         "accelerometers": names.ACCELEROMETERS})
+    return design.vehicle_design(load_params(), load_damper(), "lugre", 15.0, 0.001, None)
 
 
 def test_vehicle_geometry_by_rigid_body_kinematics():
@@ -147,14 +148,12 @@ def test_quarter_car_estimate_is_the_band_passed_velocity(runs):
 
 
 def test_estimator_waits_for_the_first_reading():
-    from controllers.base import Measurements
+    from monorail_sim.control import Measurements
 
     sky = Skyhook(SkyhookParams())
     from monorail_sim.dampers import load_params
 
-    sky.reset(Design(0.001, names.MR_DAMPERS, 2.0,
-                     {"vehicle_params": vehicle_design().extra["vehicle_params"],
-                      "damper_params": load_params()}))
+    sky.reset(vehicle_design())
     zero = Measurements(0.0, np.zeros((3, 3)), np.zeros(6), np.zeros(6))
     rest = Measurements(0.001, np.array([[0.0, 0.0, 9.80665]] * 3), np.zeros(6), np.zeros(6))
     for m in (zero, rest, rest):
@@ -194,8 +193,9 @@ def test_default_sky_damping_is_the_damper_at_v_max():
     d = load_params().with_scale(1.0)
     sky = Skyhook(SkyhookParams())
     q = load_quarter_car()
-    sky.reset(Design(q.sample_time, ("quarter_car",), d.v_max,
-                     {"quarter_car": q, "damper_params": d}))
+    from monorail_sim.control.design import quarter_car_design
+
+    sky.reset(quarter_car_design(q, d, "lugre", q.sample_time))
     # thesis Table 2.1: sigma_1 + sigma_2 + sigma_b V_max = 3.21 + 1153.3 + 315 x 2
     assert sky.c_sky == pytest.approx(1786.51)
 
@@ -213,9 +213,9 @@ def test_parameters_are_validated(params, match):
 def test_design_without_geometry_is_refused():
     from monorail_sim.dampers import load_params
 
-    with pytest.raises(ValueError, match="quarter_car' or 'vehicle_params"):
+    with pytest.raises(ValueError, match=r"skyhook needs Design.accelerometers"):
         Skyhook(SkyhookParams()).reset(Design(0.001, ("d",), 2.0,
-                                              {"damper_params": load_params()}))
+                                              damper_params=load_params()))
 
 
 # ---- skyhook on the full vehicle -----------------------------------------------------

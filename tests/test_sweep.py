@@ -201,8 +201,8 @@ def test_flatten_metrics():
 
 
 EXPECTED_RUNS = {"thesis_table_6_1": 16, "thesis_fig_6_12": 16, "thesis_table_2_5": 20,
-                 "thesis_table_4_1": 4, "thesis_quarter_car": 4, "thesis_sec5_4": 48,
-                 "thesis_table_4_3": 4}
+                 "thesis_table_4_1": 8, "thesis_quarter_car": 4, "thesis_sec5_4": 48,
+                 "thesis_table_4_3": 8}
 
 
 @pytest.mark.parametrize("path", SWEEPS, ids=[p.stem for p in SWEEPS])
@@ -231,7 +231,7 @@ def _dump(scenario) -> dict:
      "thesis_sec6_1_r200_blf"),
     ("thesis_fig_6_12", {"wind.speed": 3, "controller.name": "passive"},
      "thesis_sec6_2_wind_3ms"),
-    ("thesis_table_4_1", {"controller.name": "passive"}, "thesis_sec4_1"),
+    ("thesis_table_4_1", {"model": "full", "controller.name": "passive"}, "thesis_sec4_1"),
 ])
 def test_shipped_sweeps_reproduce_the_thesis_scenarios(sweep_file, values, scenario_file):
     with warnings.catch_warnings():

@@ -11,7 +11,8 @@
   (``plugins/src/mr_damper.cc``) is the one physics implementation, these modules its
   numpy reference;
 - :mod:`~monorail_sim.dampers.set`: :class:`MRDamperSet`, and the LuGre helpers the
-  controllers need (:func:`nominal_parameters`, :func:`desired_voltage`);
+  controllers need (:func:`nominal_parameters`, :func:`desired_voltage`, and
+  :func:`z_update`, the exact update of the LuGre state an observer runs);
 - :mod:`~monorail_sim.dampers.params`: strict loader of ``params/mr_damper.yaml``.
 
 Signs: ``stroke`` is extension (ends moving apart) positive; ``force`` is the force pushing
@@ -28,6 +29,7 @@ from monorail_sim.dampers.params import (
     load_params,
     parse_params,
 )
+from monorail_sim.dampers.lugre import z_update
 from monorail_sim.dampers.set import MODELS, MRDamperSet, desired_voltage, nominal_parameters
 
 __all__ = [
@@ -42,4 +44,5 @@ __all__ = [
     "load_params",
     "nominal_parameters",
     "parse_params",
+    "z_update",
 ]

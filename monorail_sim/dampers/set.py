@@ -5,7 +5,7 @@ Dampers in thesis eq. 2.50 order (FR, FM, FL, RR, RM, RL) for the vehicle.
 Sign conventions (one set for the whole class)
 ----------------------------------------------
 - ``stroke`` [m]: extension of the damper from its installed length, positive when the two
-  ends move apart (the LVDT reading of ``controllers.base.Measurements``); ``stroke_rate``
+  ends move apart (the LVDT reading of ``monorail_sim.control.Measurements``); ``stroke_rate``
   [m/s] its rate.
 - ``force`` [N]: the force the damper exerts PUSHING ITS TWO ENDS APART, along the damper
   axis: the co-simulation applies +force on the top end along bottom -> top and -force on

@@ -53,7 +53,7 @@ __doc__ += metrics_reference()
 
 
 def compute_metrics(result, guideway=None, region=None, *, vehicle_params=None,
-                    travel_limit=None, quarter_car_params=None) -> dict:
+                    travel_limit=None, quarter_car_params=None, stages=None) -> dict:
     """Every metric a run allows, as a JSON-able dict.
 
     Parameters
@@ -74,6 +74,9 @@ def compute_metrics(result, guideway=None, region=None, *, vehicle_params=None,
     quarter_car_params : QuarterCarParams, optional
         Quarter-car plant parameters for the static tire load of ``dlc``; Table 5.1 by
         default.
+    stages : mapping, optional
+        A road's stages, name -> (t_start, t_end) [s]. On a run without stations (the
+        quarter car) ``region`` is one of them or a time window (t_start, t_end) [s].
 
     Returns
     -------
@@ -87,6 +90,13 @@ def compute_metrics(result, guideway=None, region=None, *, vehicle_params=None,
         On a bad region, a region without samples, or non-uniform sampling where a filter
         needs it.
     """
+    if region is not None and "car_body/station" not in result:  # a road: time windows
+        if isinstance(region, str) and region not in (stages or {}):
+            raise ValueError(f"region: {region!r} is not a stage of the road (stages: "
+                             f"{', '.join(stages or ()) or 'none given'}); a run without a "
+                             "route takes a stage or a time window (t_start, t_end) [s]")
+        start, end = stages[region] if isinstance(region, str) else region
+        result, region = result.window(start, end), None
     mask = region_mask(result, guideway, region)
     if quarter_car.is_quarter_car(result):
         return quarter_car.quarter_car_metrics(result, mask, params=quarter_car_params,

@@ -35,7 +35,7 @@ def static_tire_load(params=None) -> float:
         Plant parameters; the shipped ``params/quarter_car.yaml`` (Table 5.1) by default.
     """
     if params is None:
-        from monorail_sim.reduced.quarter_car import load_quarter_car
+        from monorail_sim.quarter_car.params import load_quarter_car
 
         params = load_quarter_car()
     return (params.sprung_mass + params.unsprung_mass) * GRAVITY

@@ -55,7 +55,7 @@ the damper axis (bottom -> top: +z for the vertical dampers at lateral arms -a (
 +b (left), +y for the lateral dampers in the suspension plane). f > 0 is TENSION: it pulls
 the body end toward the bogie end (-f along the axis on the body, +f on the bogie), which is
 what a passive damper gives while it extends (f = c * stroke rate, stroke = extension
-positive, as ``controllers.base.Measurements``) and the sign of eq. 2.38 / 2.43. H = -J_d^T.
+positive, as ``monorail_sim.control.Measurements``) and the sign of eq. 2.38 / 2.43. H = -J_d^T.
 
 Wind loads (force y, z and moments x, y, z about the body COG, track axes) enter through
 the last five disturbances with unit gain; they are zero until the wind module fills them.
@@ -429,3 +429,39 @@ def _assemble(p, V: float, slip: bool, geometric: bool, side_preload: float) -> 
                         C_slip=C_slip, K_geometric=K_geo, C_geometric=C_geo, H=-J_d.T, L=L,
                         J_damper=J_d, G_damper=G_d, G_damper_rate=G_dr, elements=elements,
                         geometric=geometric)
+
+
+def accelerometer_rows(model: ReducedModel):
+    """The car floor's accelerometers as rows of the model's accelerations.
+
+    The site acceleration of each accelerometer (``names.ACCELEROMETERS``: x = Lx1, 0,
+    -Lx2 on the centreline, floor_height - body_cog_height below the COG) along the track
+    frame's y and z, from q'' = A[n:] x + B[n:] [u, w] of the small-angle rigid body:
+    y'' + psi'' x - phi'' z (lateral) and z'' - theta'' x (vertical). Neither the moving
+    frame's own specific force (inputs ``car_body/accel_y``, ``accel_z``) nor gravity is in
+    them: a reading adds those (``reduced.vehicle``; the H-infinity plant,
+    ``controllers.hinf_design``).
+
+    Parameters
+    ----------
+    model : ReducedModel
+        The 15-DOF model.
+
+    Returns
+    -------
+    (Cx, Du, Dw) : numpy.ndarray
+        (6, 2 n) state, (6, 6) damper-tension and (6, n_w) disturbance rows; rows front y,
+        front z, centre y, centre z, rear y, rear z [m/s^2].
+    """
+    A, B = model.matrices()[:2]
+    n = N_DOF
+    z, y, yaw, pitch, roll = range(5)  # car-body DOFs (eq. 2.49 order)
+    g = model.params.geometry
+    z_site = g.floor_height - g.body_cog_height  # accelerometers, below the body COG
+    rows = []
+    for x_site in (g.Lx1, 0.0, -g.Lx2):
+        for parts in (((y, 1.0), (yaw, x_site), (roll, -z_site)), ((z, 1.0), (pitch, -x_site))):
+            rows.append((sum(f * A[n + d] for d, f in parts), sum(f * B[n + d] for d, f in parts)))
+    Cx = np.array([r[0] for r in rows])
+    Bu = np.array([r[1] for r in rows])
+    return Cx, Bu[:, :6], Bu[:, 6:]

@@ -4,8 +4,9 @@ A run belongs to a study by what its scenario describes (model, route, roughness
 road), never by its name:
 
 - Table 4.1, 4.2 and Fig. 4.3-4.5: full model on the Sec. 4.1 route (straight 50 m,
-  transition 50 m, circle R 150 m of 206 m), smooth guideway;
-- Table 4.3: full model on the Sec. 4.2.1 route (straight 50 m, then circles R 350, 200,
+  transition 50 m, circle R 150 m of 206 m), smooth guideway; the tables again from the
+  reduced model's runs of that route, beside the full model's;
+- Table 4.3: full (and, beside it, reduced) model on the Sec. 4.2.1 route (straight 50 m, then circles R 350, 200,
   150 m of 100 m joined by 20 m transitions) with roughness;
 - Table 5.2-5.4: quarter car on the Fig. 5.3 road (``road.profile: thesis_fig5_3``);
   Fig. 5.11-5.13: quarter car on ISO 8608 roads (``road.profile: iso8608``);
@@ -147,19 +148,36 @@ def _full(run: RunRecord) -> bool:
     return run.scenario.model == "full"
 
 
+def _vehicle(run: RunRecord) -> bool:
+    """The full or the reduced model: chapter 4 tested its controllers on both."""
+    return run.scenario.model in ("full", "reduced")
+
+
+def on_model(table: Table, model: str) -> Table:
+    """A chapter-4 table of one model's runs: the reduced model's gets its own key."""
+    if model == "full":
+        return table
+    return dataclasses.replace(
+        table, key=f"{table.key}_reduced",
+        title=f"{table.title}, reduced 15-DOF model",
+        notes=table.notes + ["Reduced 15-DOF model (thesis Sec. 2.4, its chapter-4 MATLAB"
+                             " model) with the same controllers, MR damper model, sensors "
+                             "and noise as the full vehicle; beside the full model's table."])
+
+
 def _road(run: RunRecord) -> Any:
     return getattr(run.scenario, "road", None)
 
 
 def is_sec4_1(run: RunRecord) -> bool:
-    """Full model on the Sec. 4.1 route, smooth guideway."""
-    return _full(run) and run.scenario.roughness is None and _route(run.scenario, (
+    """Full or reduced model on the Sec. 4.1 route, smooth guideway."""
+    return _vehicle(run) and run.scenario.roughness is None and _route(run.scenario, (
         ("straight", 50.0), ("transition", 50.0), ("circular", 206.0, 150.0)))
 
 
 def is_sec4_2_1(run: RunRecord) -> bool:
-    """Full model on the Sec. 4.2.1 rough route (Table 4.3)."""
-    return _full(run) and run.scenario.roughness is not None and _route(run.scenario, (
+    """Full or reduced model on the Sec. 4.2.1 rough route (Table 4.3)."""
+    return _vehicle(run) and run.scenario.roughness is not None and _route(run.scenario, (
         ("straight", 50.0), ("transition", 20.0), ("circular", 100.0, 350.0, 0.0292),
         ("transition", 20.0), ("circular", 100.0, 200.0, 0.051), ("transition", 20.0),
         ("circular", 100.0, 150.0, 0.068)))
@@ -819,8 +837,13 @@ def build_studies(found: Collection) -> Studies:
         return covering
 
     sec41 = use([r for r in runs if is_sec4_1(r)])
+    for model in ("full", "reduced"):  # the two models' tables side by side
+        of_model = [r for r in sec41 if r.scenario.model == model]
+        if of_model:
+            out.tables += [on_model(table_4_1(of_model), model),
+                           on_model(table_4_2(of_model), model)]
+    sec41 = [r for r in sec41 if _full(r)]
     if sec41:
-        out.tables += [table_4_1(sec41), table_4_2(sec41)]
         _plot(out, "fig_4_3", "Fig. 4.3: Vehicle body roll acceleration", "body_roll_accel",
               sec41, "on the Sec. 4.1 route")
         _plot(out, "fig_4_4", "Fig. 4.4: Vehicle body lateral acceleration",
@@ -828,8 +851,10 @@ def build_studies(found: Collection) -> Studies:
         _plot(out, "fig_4_5", "Fig. 4.5: Vehicle body vertical displacement",
               "body_vertical", sec41, "on the Sec. 4.1 route")
     sec421 = use([r for r in runs if is_sec4_2_1(r)])
-    if sec421:
-        out.tables.append(table_4_3(sec421))
+    for model in ("full", "reduced"):
+        of_model = [r for r in sec421 if r.scenario.model == model]
+        if of_model:
+            out.tables.append(on_model(table_4_3(of_model), model))
     fig53 = use([r for r in runs if is_quarter_car(r, "thesis_fig5_3")])
     if fig53:
         out.tables += [table_5_2(fig53), table_5_3(fig53), table_5_4(fig53)]

@@ -10,7 +10,7 @@ import yaml
 from pydantic import ValidationError
 
 from monorail_sim.scenario.errors import ScenarioError, ScenarioWarning, format_path
-from monorail_sim.scenario.lines import DocumentError, parse
+from monorail_sim.yaml_lines import DocumentError, parse
 from monorail_sim.scenario.messages import convert
 from monorail_sim.scenario.schema import Scenario
 

@@ -11,7 +11,7 @@ from pydantic.fields import FieldInfo
 
 from monorail_sim.scenario.base import RULE_ERROR, unwrap_annotation
 from monorail_sim.scenario.errors import ScenarioError, format_path
-from monorail_sim.scenario.lines import LineMap
+from monorail_sim.yaml_lines import LineMap
 
 _BOUNDS = {"greater_than": (">", "gt"), "greater_than_equal": (">=", "ge"),
            "less_than": ("<", "lt"), "less_than_equal": ("<=", "le")}

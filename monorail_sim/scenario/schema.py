@@ -77,7 +77,7 @@ def _parameters(path: Path, model: str):
 def _read_parameters(path: Path, mtime_ns: int, quarter_car: bool):
     # imported here: the readers pull in numpy, not needed for the rest of the schema
     if quarter_car:
-        from monorail_sim.reduced.quarter_car import load_quarter_car
+        from monorail_sim.quarter_car.params import load_quarter_car
 
         return load_quarter_car(path)
     from monorail_sim.vehicle.params import load_params
@@ -441,7 +441,7 @@ class Scenario(StrictModel):
             raise ValueError("road_stages: not a quarter-car scenario")
         if self.road.profile == "iso8608":
             return {"random": (0.0, float(self.duration))}
-        from monorail_sim.reduced.quarter_car import stage_times
+        from monorail_sim.quarter_car.params import stage_times
 
         return stage_times(_parameters(self.vehicle, self.model))
 
@@ -551,7 +551,7 @@ class Scenario(StrictModel):
     def _check_plugins(self) -> None:
         """The controller's and the tire models' parameters, checked as a run checks them."""
         # imported here: the plugins pull in numpy, not needed to read a scenario
-        from controllers.base import Design
+        from monorail_sim.control import Design
         from monorail_sim.tireset import GROUPS, group_params
         from monorail_sim.vehicle.names import MR_DAMPERS
 
@@ -559,7 +559,8 @@ class Scenario(StrictModel):
         what = f"controller {spec.name}"
         dampers = ("quarter_car",) if self.model == "quarter_car" else tuple(MR_DAMPERS)
         design = Design(sample_time=1.0 / self.sensors.rate, damper_names=dampers,
-                        v_max=float(_damper_parameters(self.dampers.params).v_max))
+                        v_max=float(_damper_parameters(self.dampers.params).v_max),
+                        plant="quarter_car" if self.model == "quarter_car" else "vehicle")
         try:
             registry.load(registry.CONTROLLERS, spec.name).from_config(
                 dict(spec.params)).check(design)

@@ -244,3 +244,23 @@ def attachment_sites(p: VehicleParams, bogie: str) -> list[Site]:
     sites += pair(lateral, [0, 0, 0], [0, d.lateral_length / 2, 0])
     sites += pair(vertical_l, [0, d.b, 0], [0, 0, d.vertical_length / 2])
     return sites
+
+
+def damper_mounts(p: VehicleParams) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Every MR damper's upper end and line, in the car-body frame.
+
+    Returns
+    -------
+    dict
+        Damper name (``names.MR_DAMPERS``) -> (position of its car-body end relative to
+        the body's COG [m], unit vector bottom -> top at home).
+    """
+    roots = root_positions(p)
+    out = {}
+    for bogie in names.BOGIES:
+        sites = {s.name: (s.body, s.pos) for s in attachment_sites(p, bogie)}
+        for damper in names.mr_dampers(bogie):
+            (tb, top), (bb, bottom) = sites[f"{damper}/top"], sites[f"{damper}/bottom"]
+            axis = (roots[tb] + top) - (roots[bb] + bottom)
+            out[damper] = (top, axis / np.linalg.norm(axis))
+    return out

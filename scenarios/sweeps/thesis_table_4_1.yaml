@@ -7,4 +7,6 @@
 base: ../thesis_sec4_1.yaml
 description: Thesis Table 4.1, body accelerations per controller.
 grid:
+  # the thesis tested its controllers on the 15-DOF model first (chapter 4): both models
+  model: [full, reduced]
   controller.name: [uncontrolled, passive, hinf, qlf]

@@ -10,4 +10,6 @@
 base: ../thesis_sec4_2_1_roughness.yaml
 description: Thesis Table 4.3, RMS body accelerations on the rough route per controller.
 grid:
+  # the thesis tested its controllers on the 15-DOF model first (chapter 4): both models
+  model: [full, reduced]
   controller.name: [uncontrolled, hinf, qlf, blf]

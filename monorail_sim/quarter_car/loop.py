@@ -15,15 +15,17 @@ import math
 
 import numpy as np
 
-from controllers.base import Controller, Design
+from monorail_sim.control import ControlError, ControlLoop, Controller
+from monorail_sim.control.design import QUARTER_CAR_DAMPER, quarter_car_design
 from monorail_sim.dampers import MRDamperSet
 from monorail_sim.dampers import load_params as load_damper_params
-from monorail_sim.reduced.quarter_car import (QuarterCar, QuarterCarSimulation, RoadProfile,
-                                              load_quarter_car)
+from monorail_sim.model import DivergenceError, write_whole
+from monorail_sim.quarter_car.model import QuarterCar, QuarterCarSimulation
+from monorail_sim.quarter_car.params import load_quarter_car
+from monorail_sim.quarter_car.road import RoadProfile
 from monorail_sim.result import RunResult
-from monorail_sim.sensors import Sensors
 
-DAMPER = "quarter_car"
+DAMPER = QUARTER_CAR_DAMPER
 
 
 def run_quarter_car(controller: Controller, road, *, design_params=None, plant_params=None,
@@ -75,18 +77,18 @@ def run_quarter_car(controller: Controller, road, *, design_params=None, plant_p
     sim = QuarterCarSimulation(QuarterCar(plant_params), road)
     dt = sim.dt
     sample_rate = 1.0 / dt if sample_rate is None else float(sample_rate)
-    every = int(round(1.0 / (sample_rate * dt)))
-    if every < 1 or abs(every * dt * sample_rate - 1.0) > 1e-9:
+    try:
+        loop = ControlLoop(controller, quarter_car_design(design_params, design_damper,
+                                                          damper_model, 1.0 / sample_rate),
+                           dt, noise, seed, getattr(controller, "name", ""))
+    except ValueError as exc:
+        if "whole multiple" not in str(exc):
+            raise
         raise ValueError(f"sample_rate: its period must be a whole multiple of the road's "
-                         f"step {dt} s, got {sample_rate} Hz")
+                         f"step {dt} s, got {sample_rate} Hz") from None
+    every = loop.every
     dampers = MRDamperSet(damper_model, plant_damper, n=1, names=(DAMPER,))
-    sensors = Sensors(1, 1, every * dt, noise, seed)
-    design = Design(sample_time=every * dt, damper_names=(DAMPER,),
-                    v_max=float(design_damper.v_max),
-                    extra={"quarter_car": design_params, "damper_params": design_damper,
-                           "damper_model": damper_model, "accelerometers": ("sprung",)})
-    controller.reset(design)
-    states = tuple(controller.internal_state())
+    states = loop.states
     n = sim.n_steps
     log = {k: np.zeros(n + 1) for k in ("stroke", "velocity", "force", "voltage_command",
                                         "voltage", "power")}
@@ -97,22 +99,15 @@ def run_quarter_car(controller: Controller, road, *, design_params=None, plant_p
     status, message, kept = "complete", "", n + 1
     for k in range(n + 1):
         stroke, rate = np.array([sim.travel]), np.array([sim.travel_rate])
-        if k % every == 0:
+        if loop.due(k):
             accel = np.array([[0.0, 0.0, y[accel_index]]])
-            meas = sensors.sample(k * dt, accel, stroke, rate)
-            voltage = np.asarray(controller.step(meas), dtype=float).reshape(-1)
-            state = controller.internal_state()
-            problem = None
-            if voltage.shape != (1,) or not np.isfinite(voltage).all():
-                problem = f"controller returned {voltage!r}, expected one finite voltage"
-            elif tuple(state) != states:
-                problem = f"controller changed its logged states to {tuple(state)}"
-            if problem is not None:  # a diverged run keeps the samples before this one
+            try:
+                voltage = loop.sample(k * dt, accel, stroke, rate)
+            except ControlError as exc:  # a diverged run keeps the samples before this one
                 status, kept = "diverged", k
-                message = f"diverged at t = {k * dt:.4f} s: {problem}"
+                message = f"diverged at t = {k * dt:.4f} s: {exc}"
                 break
-            values = np.array([float(v) for v in state.values()])
-        ctrl[k] = values if states else ctrl[k]
+        ctrl[k] = loop.values
         if attached:
             force = float(dampers.step(stroke, rate, voltage, dt)[0])
             power = float(dampers.power[0])
@@ -165,7 +160,7 @@ def scenario_road(scenario, params, duration: float | None = None):
     -------
     RoadProfile
     """
-    from monorail_sim.reduced.quarter_car import iso8608_road, thesis_road
+    from monorail_sim.quarter_car.road import iso8608_road, thesis_road
     from monorail_sim.scenario.road import ISO_BAND
     from monorail_sim.track.roughness import ISO8608
 
@@ -183,11 +178,11 @@ def scenario_road(scenario, params, duration: float | None = None):
     return iso8608_road(scenario.speed, end, dt, level, band, seed=scenario.seed)
 
 
-def run_quarter_car_scenario(scenario, duration: float | None = None):
-    """Run a ``model: quarter_car`` scenario.
+class QuarterCarRig:
+    """A ``model: quarter_car`` scenario: the rig with the scenario's controller.
 
     The scenario's parameter file (``vehicle``) is the plant and the controller's design
-    alike; its damper (``dampers``) runs at ``dampers.force_scale``, 1 by default (the lab
+    alike; its damper (``dampers``) runs at the world's force scale, 1 by default (the lab
     damper of Table 2.1, as on the rig); the controller samples at ``sensors.rate`` with
     ``sensors.noise``; the road is :func:`scenario_road`.
 
@@ -195,33 +190,45 @@ def run_quarter_car_scenario(scenario, duration: float | None = None):
     ----------
     scenario : Scenario
         A validated quarter-car scenario.
-    duration : float, optional
-        Run time [s]; default the scenario's.
-
-    Returns
-    -------
-    (RunResult, dict)
-        The run and the controller's own report (``Controller.summary()``).
+    world : World
+        Its parameters and damper (:class:`monorail_sim.world.World`).
+    controller : Controller
+        The scenario's controller, not yet reset.
     """
-    from monorail_sim import registry
-    from monorail_sim.reduced.quarter_car import load_quarter_car
 
-    params = load_quarter_car(scenario.vehicle)
-    damper = load_damper_params(scenario.dampers.params)
-    damper = damper.with_scale(1.0 if scenario.dampers.force_scale is None
-                               else scenario.dampers.force_scale)
-    controller = registry.controller(scenario.controller)
-    road = scenario_road(scenario, params, duration)
-    result = run_quarter_car(controller, road, design_params=params,
-                             damper_model=scenario.dampers.model, design_damper=damper,
-                             sample_rate=scenario.sensors.rate, noise=scenario.sensors.noise,
-                             seed=scenario.seed)
-    meta = {**result.meta, "scenario": scenario.name, "seed": scenario.seed,
-            "road": scenario.road.profile, "stages": road.stages}
-    return dataclasses.replace(result, meta=meta), controller.summary()
+    name = "quarter_car"
+
+    def __init__(self, scenario, world, controller) -> None:
+        self.scenario, self.world, self.controller = scenario, world, controller
+        self.stop_requested = False  # the run is one call: a signal interrupts it
+
+    def run(self, duration: float | None = None, progress=None, record=None) -> RunResult:
+        """Run over the scenario's road (the protocol of :mod:`monorail_sim.model`).
+
+        Raises
+        ------
+        DivergenceError
+            If the controller fails; its ``result`` holds the samples before.
+        """
+        sc, world = self.scenario, self.world
+        road = scenario_road(sc, world.params, duration)
+        result = run_quarter_car(self.controller, road, design_params=world.params,
+                                 damper_model=sc.dampers.model,
+                                 design_damper=world.damper_params,
+                                 sample_rate=sc.sensors.rate, noise=sc.sensors.noise,
+                                 seed=sc.seed)
+        meta = {**result.meta, "scenario": sc.name, "seed": sc.seed, "controller":
+                sc.controller.name, "road": sc.road.profile, "stages": road.stages,
+                "time_reached": float(result.time[-1]) if result.time.size else 0.0}
+        result = dataclasses.replace(result, meta=meta)
+        if record is not None:
+            write_whole(record, result, ())
+        if result.status == "diverged":
+            raise DivergenceError(result.message, result)
+        return result
 
 
 def _channels():
-    from monorail_sim.reduced.quarter_car import CHANNELS
+    from monorail_sim.quarter_car.model import CHANNELS
 
     return CHANNELS

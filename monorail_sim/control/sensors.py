@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import signal
 
-from controllers.base import Measurements
+from monorail_sim.control.contract import Measurements
 
 # thesis eq. 3.6: w_n(s) = 1e-3 (10 s + 1) / (0.1 s + 1)
 NOISE_NUM = (1e-2, 1e-3)
