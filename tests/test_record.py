@@ -6,6 +6,8 @@ route) is written, read back and checked against the values it was made of.
 
 from __future__ import annotations
 
+import ctypes.util
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -28,6 +30,14 @@ POSE_RATE = 50.0  # pose rate [Hz]
 SPEED = 12.0  # [m/s]
 RERUN = shutil.which("rerun")
 needs_rerun = pytest.mark.skipif(RERUN is None, reason="the rerun CLI is not installed")
+# Mesa's software Vulkan driver (lavapipe) and the Vulkan loader: what a headless screenshot
+# renders with on a machine without a GPU (Debian mesa-vulkan-drivers, libvulkan1)
+MESA = (any(Path(d).glob("lvp_icd*.json") for d in ("/usr/share/vulkan/icd.d",
+                                                      "/etc/vulkan/icd.d"))
+        and ctypes.util.find_library("vulkan") is not None)
+needs_mesa = pytest.mark.skipif(
+    not MESA, reason="Mesa's software Vulkan renderer is not installed (Debian/Ubuntu: "
+    "apt-get install mesa-vulkan-drivers libvulkan1, as .ci/run does)")
 
 #: channel -> (unit, amplitude, frequency [Hz], offset): value = offset + a sin(2 pi f t)
 SINES = {
@@ -47,10 +57,10 @@ SINES = {
 }
 
 
-def make_guideway() -> Guideway:
-    """Straight 40 m, clothoid 20 m, right-hand circle R = 80 m with 8 % cant."""
+def make_guideway(circle: float = 60.0) -> Guideway:
+    """Straight 40 m, clothoid 20 m, right-hand circle R = 80 m, 8 % cant, ``circle`` m."""
     segments = [NS(type="straight", length=40.0), NS(type="transition", length=20.0),
-                NS(type="circular", length=60.0, radius=80.0, cant=0.08, hand="right")]
+                NS(type="circular", length=circle, radius=80.0, cant=0.08, hand="right")]
     return Guideway(Alignment.from_segments(segments), None)
 
 
@@ -79,8 +89,8 @@ def vehicle_poses(alignment, time: np.ndarray) -> Poses:
     return Poses(time, tuple(bodies), pos, quat)
 
 
-def make_result(duration: float = 3.0) -> RunResult:
-    """Synthetic run: the sinusoids of SINES at RATE, poses at POSE_RATE."""
+def make_result(duration: float = 3.0, guideway: Guideway | None = None) -> RunResult:
+    """Synthetic run: the sinusoids of SINES at RATE, poses at POSE_RATE on ``guideway``."""
     n = int(round(duration * RATE))
     t = np.arange(n + 1) / RATE
     channels = {}
@@ -93,7 +103,7 @@ def make_result(duration: float = 3.0) -> RunResult:
     pose_t = np.arange(int(round(duration * POSE_RATE)) + 1) / POSE_RATE
     meta = {"scenario": "synthetic", "model": "full", "controller": "passive", "seed": 7}
     return RunResult(t, channels, {k: v[0] for k, v in SINES.items()}, meta, "complete", "",
-                     vehicle_poses(make_guideway().alignment, pose_t))
+                     vehicle_poses((guideway or make_guideway()).alignment, pose_t))
 
 
 @pytest.fixture(scope="module")
@@ -400,23 +410,126 @@ def test_rerun_converts_the_mcap_transforms(run_dir, tmp_path):
     assert {"/tires", "/dampers"} <= {c.entity_path for c in chunks}
 
 
+def _stream_rrd(path: Path, result: RunResult, guideway: Guideway, *, compact: bool):
+    """Write a result to a .rrd as a run streams it (0.5 s blocks); its recorder."""
+    from monorail_sim.record import RerunRecorder
+
+    chans = result.names
+    data = np.stack([result[n] for n in chans], 1)
+    rec = RerunRecorder(path, meta=result.meta, channel_names=chans,
+                        units=[result.units[n] for n in chans],
+                        body_names=list(result.poses.names), guideway=guideway, versions={},
+                        recording_id="run", compact=compact)
+    for a in np.arange(0.0, result.time[-1] + 1e-9, 0.5):
+        rows = (result.time >= a) & (result.time < a + 0.5)
+        rec.write_samples(result.time[rows], data[rows])
+        sel = (result.poses.time >= a) & (result.poses.time < a + 0.5)
+        rec.write_poses(result.poses.time[sel], result.poses.pos[sel], result.poses.quat[sel])
+    rec.close("complete")
+    return rec
+
+
+def _rows(rrd: Path) -> dict:
+    """Every row of a .rrd's recording: (entity, row id) -> its non-null columns."""
+    from rerun.chunk import RrdReader
+
+    out = {}
+    for c in RrdReader(rrd).stream():
+        columns = c.to_record_batch().to_pydict()
+        ids = columns.pop("rerun.controls.RowId")
+        for k, row in enumerate(ids):
+            out[c.entity_path, row] = {n: v[k] for n, v in columns.items() if v[k] is not None}
+    return out
+
+
+@pytest.fixture(scope="module")
+def long_rrds(tmp_path_factory) -> tuple[Path, Path]:
+    """A 20 s synthetic run's .rrd as streamed and the same file compacted."""
+    from monorail_sim.record.rerun_writer import compact
+
+    folder = tmp_path_factory.mktemp("long")
+    route = make_guideway(circle=220.0)  # 280 m: 20 s at SPEED from station 10 m
+    rec = _stream_rrd(folder / "streamed.rrd", make_result(20.0, route), route, compact=False)
+    compacted = folder / "run.rrd"
+    shutil.copyfile(rec.path, compacted)
+    compact(compacted, recording_id=rec.recording_id, default_blueprint=rec.blueprint)
+    return rec.path, compacted
+
+
+def test_rrd_of_a_20_s_run_has_one_chunk_per_entity(long_rrds):
+    """Closing the file merges each entity's chunks: the count meets its lower bound.
+
+    The bound: a chunk holds one entity, so a recording has at least one temporal chunk
+    per entity with data over time, and more only where an entity's data outgrows rerun's
+    object-store chunk (2 MiB, 65536 rows); here the largest, 20 s of the plots at 200 Hz,
+    is 4001 rows and well under 1 MiB, so the bound is the number of such entities.
+    As streamed, each entity has a chunk every 2 s send (and the tire colours one per
+    contact change), ten times as many.
+    """
+    from rerun.chunk import RrdReader
+
+    streamed, compacted = long_rrds
+    counts = {}
+    for name, rrd in (("streamed", streamed), ("compacted", compacted)):
+        temporal = [c for c in RrdReader(rrd).stream() if not c.is_static]
+        counts[name] = len(temporal)
+        assert max(c.num_rows for c in temporal) < 65536
+        bound = len({c.entity_path for c in temporal})
+    print(f"\ntemporal chunks of 20 s: {counts}, lower bound {bound}")
+    assert bound >= 10  # plots, bodies, tire forces, lost contacts, path, a tire's colour
+    assert counts["streamed"] >= 8 * bound
+    assert bound <= counts["compacted"] <= 1.1 * bound
+
+
+def test_compacting_keeps_every_row(long_rrds):
+    """Same entities, row ids, times and values; the layout and properties stay."""
+    from rerun.chunk import RrdReader
+
+    streamed, compacted = long_rrds
+    before, after = _rows(streamed), _rows(compacted)
+    assert after.keys() == before.keys()
+    assert after == before
+    assert len({e for e, _ in before}) > 20
+    assert "/__properties" in {e for e, _ in after}  # the recording's name and start time
+    assert len(RrdReader(compacted).blueprints()) == 1  # the default layout
+
+
 @needs_rerun
-def test_screenshot_shows_the_3d_scene(run_dir, tmp_path):
+def test_rrd_stats_finds_the_compacted_file_at_its_lower_bound(long_rrds):
+    """rerun's own check (``rerun rrd stats``) agrees with the count above."""
+    streamed, compacted = long_rrds
+    figures = {}
+    for name, rrd in (("streamed", streamed), ("compacted", compacted)):
+        proc = subprocess.run([RERUN, "rrd", "stats", str(rrd)], capture_output=True,
+                              text=True, check=True)
+        bound = re.search(r"theoretical lower bound:\s*([\d ]+) chunks", proc.stdout)
+        effective = re.search(r"effective:\s*([\d ]+) chunks", proc.stdout)
+        assert bound and effective, proc.stdout[-2000:]
+        figures[name] = tuple(int(m.group(1).replace(" ", "")) for m in (bound, effective))
+    assert figures["streamed"][0] == figures["compacted"][0]
+    assert figures["streamed"][1] >= 8 * figures["streamed"][0]
+    bound, effective = figures["compacted"]
+    assert bound <= effective <= 1.1 * bound
+
+
+@needs_rerun
+@needs_mesa
+def test_screenshot_of_a_20_s_run_shows_the_scene_and_the_plots(long_rrds, tmp_path):
+    """The headless viewer's picture (Mesa's software Vulkan) has the 3D scene and lines."""
     from PIL import Image
 
-    folder, _ = run_dir
-    try:
-        png = view([folder], screenshot=tmp_path / "shot.png", timeout=90.0)
-    except ViewerError as exc:
-        if "did not start" in str(exc) or "adapter" in str(exc).lower():
-            pytest.skip(f"no headless renderer on this machine: {exc}")
-        raise
-    image = np.asarray(Image.open(png).convert("RGB"))
+    _, compacted = long_rrds
+    png = view([compacted], screenshot=tmp_path / "shot.png", timeout=90.0)
+    image = np.asarray(Image.open(png).convert("RGB")).astype(int)
     h, w, _ = image.shape
     assert len(np.unique(image.reshape(-1, 3), axis=0)) > 1000
     view3d = image[int(0.05 * h):int(0.7 * h), :int(0.55 * w)]  # the vehicle view
     bright = view3d.mean(axis=2) > 100  # beam, car body, path; the background is dark
     assert bright.mean() > 0.02, f"only {bright.mean():.1%} of the 3D view is lit"
+    # the plots' series are coloured lines on grey: a plot without its data has none
+    plots = image[int(0.05 * h):int(0.95 * h), int(0.62 * w):]
+    coloured = (plots.max(axis=2) - plots.min(axis=2)) > 80
+    assert coloured.mean() > 0.01, f"only {coloured.mean():.2%} of the plots is coloured"
 
 
 @needs_rerun

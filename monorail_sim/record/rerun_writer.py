@@ -23,17 +23,25 @@ Entities (``<run>`` is the run's label, its controller name, so runs overlay):
 - ``run/<run>/scenario``, ``.../parameters``, ``.../meta``, ``.../status``: TextDocuments.
 
 Time is the ``time`` timeline (a duration, the simulated time).
+
+The run streams into the file every ``send_every`` of simulated time, one chunk per entity
+and send, so a killed run keeps what was sent; ``close`` then rewrites the file with each
+entity's chunks merged (:data:`PROFILE`): the same rows, a few hundred chunks instead of
+thousands, which is what lets the viewer load a long run.
 """
 
 from __future__ import annotations
 
 import fnmatch
 import json
+import os
 import uuid
+import warnings
 from pathlib import Path
 
 import numpy as np
 import rerun as rr
+from rerun.chunk import OptimizationProfile, RrdReader
 
 from monorail_sim.record import base, blueprint, scene, topics
 from monorail_sim.vehicle import names
@@ -43,9 +51,15 @@ TIMELINE = "time"
 # estimate: 200 Hz resolves the 0.5-80 Hz ride-comfort band and keeps a minute of the main
 # channels near 10 MB (a Rerun row costs ~28 B beside its values)
 SERIES_RATE = 200.0
-# estimate: every Rerun chunk costs ~3 kB of schema; sending every 2 s instead of every
-# 0.5 s flush of the run cuts a minute's file by a third
+# estimate: a send writes a chunk per entity, each with ~3 kB of schema; sending every 2 s
+# instead of every 0.5 s flush of the run keeps the file as streamed (what a killed run
+# leaves) a third smaller; closing merges the chunks whatever this is
 SEND_EVERY = 2.0
+#: Chunk sizes of the file as closed: rerun's object-store profile (up to 2 MiB and 65536
+#: rows a chunk, the target ``rerun rrd stats`` checks against), so each entity of a run of
+#: a few minutes is one chunk. Rerun's cost of loading and querying a recording grows with
+#: its number of chunks (its guide "Optimize chunk count").
+PROFILE = OptimizationProfile.OBJECT_STORE
 #: Channels drawn as time series (fnmatch patterns).
 SERIES = ("car_body/lateral", "car_body/vertical", "car_body/roll", "car_body/pitch",
           "car_body/yaw", "bogie_*/lateral", "bogie_*/vertical", "bogie_*/roll",
@@ -99,6 +113,39 @@ def _rgba(colour) -> list[int]:
 
 def _xyzw(quat: np.ndarray) -> np.ndarray:
     return quat[..., [1, 2, 3, 0]]
+
+
+def compact(path, *, recording_id: str, default_blueprint) -> None:
+    """Rewrite a closed .rrd with each entity's chunks merged (:data:`PROFILE`).
+
+    Every row stays as it was (row ids, times, values; the recording's properties are among
+    its chunks); the file is replaced only once the new one is written. If the rewrite
+    fails, the file stays as it was, with a warning.
+
+    Parameters
+    ----------
+    path : path-like
+        The file; its first recording is kept (our files hold one).
+    recording_id : str
+        Its recording id.
+    default_blueprint : rerun.blueprint.Blueprint
+        The layout to store with it (the file's blueprint is not copied).
+    """
+    path = Path(path)
+    tmp = path.with_name(path.name + ".compact")
+    try:
+        store = RrdReader(path).stream().collect(optimize=PROFILE)
+        rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id,
+                                 send_properties=False)
+        rec.save(tmp, default_blueprint=default_blueprint)
+        rr.send_chunks(store, recording=rec)
+        rec.flush()
+        rec.disconnect()
+        os.replace(tmp, path)
+    except Exception as exc:  # noqa: BLE001 - the file as it was is complete: keep it
+        tmp.unlink(missing_ok=True)
+        warnings.warn(f"{path}: not compacted, left as streamed ({exc})", RuntimeWarning,
+                      stacklevel=3)
 
 
 class _Decimator:
@@ -156,13 +203,17 @@ class RerunRecorder:
     recording_id : str, optional
         Rerun recording id; default a random UUID (:func:`view.merge_runs` puts several
         runs into one recording to overlay them).
+    compact : bool
+        On ``close``, rewrite the file with each entity's chunks merged (default); the
+        file as streamed has one chunk per entity every ``send_every``.
     """
 
     def __init__(self, path, *, meta: dict, channel_names, units, body_names, guideway,
                  scenario_text: str = "", params_text: str = "", versions: dict | None = None,
                  series_rate: float | None = SERIES_RATE, force_rate: float = 50.0,
                  label: str | None = None, send_every: float = SEND_EVERY,
-                 wheel_poses: bool = False, recording_id: str | None = None):
+                 wheel_poses: bool = False, recording_id: str | None = None,
+                 compact: bool = True):
         self.path = Path(path)
         self.channel_names = list(channel_names)
         self.units = list(units)
@@ -190,14 +241,15 @@ class RerunRecorder:
         self._last_path_point = None
         self._lost: dict[str, bool] = {}
         self.wheel_poses = bool(wheel_poses)
+        self.compact = bool(compact)
         self._wheels_logged = False
         self._root = f"world/{self.label}"
         versions = base.package_versions() if versions is None else dict(versions)
-        self.rec = rr.RecordingStream(APPLICATION_ID,
-                                      recording_id=recording_id or str(uuid.uuid4()),
+        self.recording_id = recording_id or str(uuid.uuid4())
+        self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=self.recording_id,
                                       send_properties=True)
-        bp = blueprint.run_blueprint([self.label], list(self._series))
-        self.rec.save(self.path, default_blueprint=bp)
+        self.blueprint = blueprint.run_blueprint([self.label], list(self._series))
+        self.rec.save(self.path, default_blueprint=self.blueprint)
         self.rec.send_recording_name(f"{meta.get('scenario', 'run')} / {self.label}")
         self._log_static(meta, guideway, scenario_text, params_text, versions)
         self.rec.flush()
@@ -418,7 +470,7 @@ class RerunRecorder:
             raise ValueError(f"{self.path}: recorder is closed")
 
     def close(self, status: str = "complete", message: str = "", meta: dict | None = None) -> None:
-        """Log the run's status, flush and close the file.
+        """Log the run's status, flush and close the file, then compact it.
 
         Parameters
         ----------
@@ -440,6 +492,8 @@ class RerunRecorder:
         self.rec.flush()
         self.rec.disconnect()
         self.closed = True
+        if self.compact:
+            compact(self.path, recording_id=self.recording_id, default_blueprint=self.blueprint)
 
     def __enter__(self):
         return self
