@@ -8,8 +8,9 @@ rerun 0.41; the chunks are copied with ``rerun.chunk.RrdReader`` instead.) ``.mc
 files are opened as they are: Rerun converts them, each is its own recording.
 
 Screenshots render headless on Vulkan (Mesa's software ``lavapipe`` works). The default
-method drives a headless viewer (``rerun.experimental.ViewerClient``): it streams every
-chunk in, pauses at a chosen time and saves the screenshot, so the picture never shows a
+method drives a headless viewer (``rerun.Viewer``): it streams every chunk in, last the
+one chunk of an entity that has no other (a run's status), waits until the viewer has that
+entity, pauses at a chosen time and saves the screenshot, so the picture never shows a
 half-loaded recording. ``method="cli"`` runs ``rerun FILES --headless --renderer vulkan
 --screenshot-to PNG`` instead, which shoots after the first frames, often before the
 viewer has fetched the plots' data.
@@ -27,6 +28,7 @@ import tempfile
 import time
 import uuid
 import warnings
+from collections import Counter
 from pathlib import Path
 
 import rerun as rr
@@ -273,8 +275,6 @@ def _target(png: Path) -> Path:
 
 
 def _client_screenshot(rrds, mcaps, png: Path, at: float, timeout: float) -> Path:
-    from rerun.experimental import ViewerClient
-
     if not 0.0 <= at <= 1.0:
         raise ValueError(f"at: must be within [0, 1], got {at!r}")
     png = _target(png)
@@ -282,7 +282,7 @@ def _client_screenshot(rrds, mcaps, png: Path, at: float, timeout: float) -> Pat
     old = os.environ.get("WGPU_BACKEND")
     os.environ["WGPU_BACKEND"] = "vulkan"  # the viewer child inherits it
     try:
-        client = ViewerClient.spawn(headless=True, port=_free_port(), hide_welcome_screen=True)
+        client = rr.Viewer.spawn(headless=True, port=_free_port(), hide_welcome_screen=True)
     except Exception as exc:  # noqa: BLE001 - re-raised with the reason
         raise ViewerError(f"the headless Rerun viewer did not start ({NO_ADAPTER_HINT}?): "
                           f"{exc}") from exc
@@ -293,23 +293,20 @@ def _client_screenshot(rrds, mcaps, png: Path, at: float, timeout: float) -> Pat
             os.environ["WGPU_BACKEND"] = old
     try:
         deadline = time.monotonic() + timeout
+        marker = None
         if rrds:
+            chunks, marker = _marker_last(chunks)
             rec = rr.RecordingStream(APPLICATION_ID, recording_id=f"runs-{uuid.uuid4()}")
             rec.connect_grpc(client.url, default_blueprint=layout)
             rr.send_chunks(chunks, recording=rec)
             rec.flush()
         if mcaps:
             client.open([str(m) for m in mcaps], navigate=not rrds)
-        # wait until nothing is loading and the time range has stopped growing
-        span, steady = None, 0
-        while time.monotonic() < deadline and steady < 3:
-            time.sleep(0.2)
-            state = client.get_state()
-            now = None if state.loading else _span(state)
-            steady = steady + 1 if now is not None and now == span else 0
-            span = now
+        span = _wait_loaded(client, marker, deadline)
         if span is None:
-            raise ViewerError(f"the viewer shows no '{TIMELINE}' timeline after {timeout} s")
+            last = f" and {marker} (sent last)" if marker else ""
+            raise ViewerError(f"the viewer had not loaded the '{TIMELINE}' timeline{last} "
+                              f"after {timeout} s")
         t0, t1 = span
         client.set_time(TIMELINE, duration=(t0 + at * (t1 - t0)) * 1e-9, play_state="paused")
         client.save_screenshot(str(png))
@@ -326,6 +323,46 @@ def _client_screenshot(rrds, mcaps, png: Path, at: float, timeout: float) -> Pat
     if not png.exists():
         raise ViewerError(f"the viewer did not write {png}")
     return png
+
+
+def _marker_last(chunks) -> tuple[list, str | None]:
+    """The chunks with one whose entity has no other chunk moved last, and that entity.
+
+    The viewer takes in a stream's chunks in the order sent: once that entity is in, all
+    of them are.
+    """
+    counts = Counter(c.entity_path for c in chunks)
+    last = next((k for k in reversed(range(len(chunks)))
+                 if counts[chunks[k].entity_path] == 1), None)
+    if last is None:
+        return list(chunks), None
+    return chunks[:last] + chunks[last + 1:] + [chunks[last]], chunks[last].entity_path
+
+
+def _wait_loaded(client, marker: str | None, deadline: float):
+    """Time range of the active recording once everything sent has arrived, or None.
+
+    Arrived: nothing loading and, for the chunks we sent, the last one's entity
+    (``marker``) in the recording; without a marker, the time range unchanged over three
+    polls (0.6 s).
+    """
+    span, steady = None, 0
+    while time.monotonic() < deadline:
+        time.sleep(0.1 if marker else 0.2)
+        state = client.get_state()
+        now = None if state.loading else _span(state)
+        steady = steady + 1 if now is not None and now == span else 0
+        span = now
+        if span is not None and (_has_entity(client, marker) if marker else steady >= 3):
+            return span
+    return None
+
+
+def _has_entity(client, path: str) -> bool:
+    try:
+        return bool(client.get_recording_schema(entity_path=path, paths_only=True).entities)
+    except Exception:  # noqa: BLE001 - the viewer answers NotFound until it is in
+        return False
 
 
 def _span(state):
