@@ -494,22 +494,27 @@ def test_compacting_keeps_every_row(long_rrds):
     assert len(RrdReader(compacted).blueprints()) == 1  # the default layout
 
 
+def _rrd_stats_chunks(rrd: Path) -> tuple[int, int]:
+    """``rerun rrd stats``' lower bound and effective count of the chunks over time."""
+    stats = subprocess.run([RERUN, "rrd", "stats", str(rrd)], capture_output=True, text=True,
+                           check=True).stdout
+    figures = [re.search(rf"{key}:\s*([\d ]+) chunks", stats)
+               for key in ("theoretical lower bound", "effective")]
+    assert all(figures), stats[-2000:]
+    return tuple(int(m[1].replace(" ", "")) for m in figures)
+
+
 @needs_rerun
 def test_rrd_stats_finds_the_compacted_file_at_its_lower_bound(long_rrds):
     """rerun's own check (``rerun rrd stats``) agrees with the count above."""
+    from rerun.chunk import RrdReader
+
     streamed, compacted = long_rrds
-    figures = {}
-    for name, rrd in (("streamed", streamed), ("compacted", compacted)):
-        proc = subprocess.run([RERUN, "rrd", "stats", str(rrd)], capture_output=True,
-                              text=True, check=True)
-        bound = re.search(r"theoretical lower bound:\s*([\d ]+) chunks", proc.stdout)
-        effective = re.search(r"effective:\s*([\d ]+) chunks", proc.stdout)
-        assert bound and effective, proc.stdout[-2000:]
-        figures[name] = tuple(int(m.group(1).replace(" ", "")) for m in (bound, effective))
-    assert figures["streamed"][0] == figures["compacted"][0]
-    assert figures["streamed"][1] >= 8 * figures["streamed"][0]
-    bound, effective = figures["compacted"]
+    temporal = {c.entity_path for c in RrdReader(compacted).stream() if not c.is_static}
+    bound, effective = _rrd_stats_chunks(compacted)
+    assert bound == len(temporal)
     assert bound <= effective <= 1.1 * bound
+    assert _rrd_stats_chunks(streamed)[1] >= 8 * bound
 
 
 @needs_rerun
@@ -527,9 +532,36 @@ def test_screenshot_of_a_20_s_run_shows_the_scene_and_the_plots(long_rrds, tmp_p
     bright = view3d.mean(axis=2) > 100  # beam, car body, path; the background is dark
     assert bright.mean() > 0.02, f"only {bright.mean():.1%} of the 3D view is lit"
     # the plots' series are coloured lines on grey: a plot without its data has none
+    coloured = _coloured_share_of_the_plots(png)
+    assert coloured > 0.01, f"only {coloured:.2%} of the plots is coloured"
+
+
+def _coloured_share_of_the_plots(png: Path) -> float:
+    """Share of the plot column's pixels that are coloured (series lines; axes are grey)."""
+    from PIL import Image
+
+    image = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    h, w, _ = image.shape
     plots = image[int(0.05 * h):int(0.95 * h), int(0.62 * w):]
-    coloured = (plots.max(axis=2) - plots.min(axis=2)) > 80
-    assert coloured.mean() > 0.01, f"only {coloured.mean():.2%} of the plots is coloured"
+    return float(((plots.max(axis=2) - plots.min(axis=2)) > 80).mean())
+
+
+@pytest.mark.slow
+@needs_rerun
+@needs_mesa
+def test_the_flagship_run_is_compact_and_its_screenshot_shows_the_plots(root, tmp_path):
+    """The README's commands on the 37 s flagship run: lower-bound chunks, a loaded picture."""
+    import sys
+
+    out, png = tmp_path / "r200", tmp_path / "r200.png"
+    cli = [sys.executable, "-m", "monorail_sim.cli"]
+    subprocess.run(cli + ["run", str(root / "scenarios" / "thesis_sec6_1_r200_blf.yaml"),
+                          "--out", str(out), "--quiet"], check=True, capture_output=True)
+    bound, effective = _rrd_stats_chunks(out / "run.rrd")
+    assert bound <= effective <= 1.1 * bound
+    subprocess.run(cli + ["view", str(out), "--screenshot", str(png)], check=True,
+                   capture_output=True)
+    assert _coloured_share_of_the_plots(png) > 0.01
 
 
 @needs_rerun
