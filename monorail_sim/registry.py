@@ -61,7 +61,7 @@ def controller(spec):
 
     Parameters
     ----------
-    spec : monorail_sim.scenario.schema.Controller
+    spec : monorail_sim.scenario.schema.ControllerSpec
         ``name`` (an installed plugin) and ``params``.
 
     Returns

@@ -32,7 +32,7 @@ def _q(text: str):
 
 def test_a_quarter_car_reads_table_5_1_by_default():
     sc = _q("road: {profile: thesis_fig5_3}\n")
-    assert sc.vehicle == SHIPPED_QUARTER_CAR and sc.track is None
+    assert sc.vehicle == SHIPPED_QUARTER_CAR and not hasattr(sc, "track")
     # the three stages of Fig. 5.3, end to end, from the parameter file
     r = load_quarter_car().road
     assert sc.road_stages() == {

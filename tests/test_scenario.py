@@ -78,7 +78,8 @@ def test_unknown_top_level_key():
     err = _error(BASE + "colour: red\n")
     assert err.line == 8 and err.path == "colour"
     assert err.message.startswith("unknown field 'colour'; expected one of: name, description,")
-    assert err.message.endswith("outputs, metrics")
+    # the full model's fields: those every model has, then its own
+    assert err.message.endswith("outputs, metrics, track, roughness, wind, preload, tires, settle")
 
 
 def test_unknown_nested_key_comes_before_the_missing_field_it_hides():
@@ -398,7 +399,7 @@ def test_every_shipped_scenario_loads(path):
     assert s.source_text.startswith("# Thesis")
     assert math.isfinite(s.end_time) and s.end_time > 0
     if s.model == "quarter_car":  # a road, no route
-        assert s.track is None and s.road is not None
+        assert not hasattr(s, "track") and s.road is not None
         return
     from monorail_sim.track.alignment import Alignment
 

@@ -23,6 +23,8 @@ A controller that removes the dampers (``uncontrolled``) runs the vectorised ope
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from monorail_sim.control import ControlError, ControlLoop
@@ -238,7 +240,7 @@ def run(scenario, params=None, duration: float | None = None):
     from monorail_sim import scenario as scenario_mod
     from monorail_sim.world import World
 
-    if not hasattr(scenario, "track"):
+    if isinstance(scenario, (str, Path)):
         scenario = scenario_mod.load(scenario)
     scenario.require_route("the reduced model")
     vehicle = ReducedVehicle(scenario, World.build(scenario, params),

@@ -213,7 +213,7 @@ def region_end(scenario) -> float:
     region = scenario.metrics.region
     if isinstance(region, list):
         return float(region[1])
-    if scenario.track is None:
+    if getattr(scenario, "track", None) is None:  # the quarter car: a road
         if isinstance(region, str):
             return float(scenario.road_stages()[region][1])
         return float(max(end for _, end in scenario.road_stages().values()))
@@ -237,7 +237,7 @@ def uncovered(run: RunRecord) -> str | None:
     sc = run.scenario
     ran = float(run.summary.get("simulated_time_s") or 0.0)
     end = region_end(sc)
-    if sc.track is None:
+    if getattr(sc, "track", None) is None:
         reached, unit, slack = ran, "s", sc.physics_step
     else:
         reached, unit, slack = ran * sc.speed, "m", sc.speed * sc.physics_step

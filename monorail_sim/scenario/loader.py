@@ -12,7 +12,7 @@ from pydantic import ValidationError
 from monorail_sim.scenario.errors import ScenarioError, ScenarioWarning, format_path
 from monorail_sim.yaml_lines import DocumentError, parse
 from monorail_sim.scenario.messages import convert
-from monorail_sim.scenario.schema import Scenario
+from monorail_sim.scenario.schema import Scenario, scenario_class
 
 
 def load(path: str | os.PathLike[str]) -> Scenario:
@@ -118,12 +118,13 @@ def _build(text: str, file: str, base_dir: Path) -> Scenario:
             f"top level must be a mapping of scenario fields, got {_kind(data)}",
         )
     findings: list = []
+    model = scenario_class(data)
     try:
-        scenario = Scenario.model_validate(
+        scenario = model.model_validate(
             data, context={"base_dir": base_dir, "findings": findings}
         )
     except ValidationError as exc:
-        raise convert(exc, Scenario, data, lines, file) from None
+        raise convert(exc, model, data, lines, file) from None
     for at, message in findings:
         warnings.warn(
             ScenarioWarning(file, lines.value_line(at), format_path(at), message), stacklevel=3

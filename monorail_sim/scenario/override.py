@@ -15,7 +15,7 @@ from pydantic import ValidationError
 
 from monorail_sim.scenario.errors import ScenarioError, ScenarioWarning, format_path
 from monorail_sim.scenario.messages import convert
-from monorail_sim.scenario.schema import Scenario
+from monorail_sim.scenario.schema import Scenario, scenario_class
 
 _PART = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
 
@@ -123,11 +123,12 @@ def from_data(data: Mapping[str, Any], file: str = "<data>", base_dir=None) -> S
         For the design-rule findings of the route.
     """
     findings: list = []
+    model = scenario_class(data)
     try:
-        scenario = Scenario.model_validate(dict(data), context={"base_dir": base_dir,
+        scenario = model.model_validate(dict(data), context={"base_dir": base_dir,
                                                                 "findings": findings})
     except ValidationError as exc:
-        raise convert(exc, Scenario, data, None, file) from None
+        raise convert(exc, model, data, None, file) from None
     for at, message in findings:
         warnings.warn(ScenarioWarning(file, None, format_path(at), message), stacklevel=3)
     return scenario

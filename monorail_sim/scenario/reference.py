@@ -11,7 +11,7 @@ from pydantic.fields import FieldInfo
 from pydantic_core import PydanticUndefined
 
 from monorail_sim.scenario.base import unwrap_annotation
-from monorail_sim.scenario.schema import SHIPPED_VEHICLE, Scenario
+from monorail_sim.scenario.schema import MODELS, SHIPPED_VEHICLE
 
 # the package's folder (where the shipped parameter files live)
 PACKAGE_DIR = SHIPPED_VEHICLE.parents[1]
@@ -80,9 +80,13 @@ def _type(info: FieldInfo) -> str:
     return f"{text} {bounds}" if bounds else text
 
 
-def _rows(model: type[BaseModel], prefix: str) -> list[tuple[str, str, str, str, str]]:
+def _rows(model: type[BaseModel], prefix: str,
+          only: str | None = None) -> list[tuple[str, str, str, str, str]]:
+    """Rows of every field of ``model`` (or of the field ``only``) and of the fields in it."""
     rows = []
     for name, info in model.model_fields.items():
+        if only is not None and name != only:
+            continue
         path = prefix + (info.alias or name)
         extra = info.json_schema_extra or {}
         unit = extra.get("unit", "")
@@ -98,29 +102,27 @@ def _rows(model: type[BaseModel], prefix: str) -> list[tuple[str, str, str, str,
     return rows
 
 
-def _variant_rows(variants: tuple, prefix: str) -> list[tuple[str, str, str, str, str]]:
-    """Rows of a discriminated union: shared fields once, the others marked by variant."""
-    tags = [get_args(v.model_fields["type"].annotation)[0] for v in variants]
-    names = ["type"] + [n for v in variants for n in v.model_fields if n != "type"]
+def _variant_rows(variants: tuple, prefix: str, tag: str = "type",
+                  tags: list[str] | None = None) -> list[tuple[str, str, str, str, str]]:
+    """Rows of a union keyed on ``tag``: shared fields once, the others marked by variant
+    (``tags``: the variants' tag values, by default each one's ``Literal`` of ``tag``)."""
+    if tags is None:
+        tags = [get_args(v.model_fields[tag].annotation)[0] for v in variants]
+    names = [tag] + [n for v in variants for n in v.model_fields if n != tag]
     rows = []
     for name in dict.fromkeys(names):
-        owners = [tag for tag, v in zip(tags, variants) if name in v.model_fields]
+        owners = [t for t, v in zip(tags, variants) if name in v.model_fields]
         first = next(v for v in variants if name in v.model_fields)
-        (path, kind, unit, default, text), = _rows_of_field(first, name, prefix)
-        if name == "type":
+        field_rows = _rows(first, prefix, only=name)
+        (path, kind, unit, default, text), *nested = field_rows
+        if name == tag and tag == "type":
             kind, default = " | ".join(tags), "required"
             text = "Segment type; selects the fields below."
         elif len(owners) < len(variants):
             text = f"({', '.join(owners)} only) {text}"
         rows.append((path, kind, unit, default, text))
+        rows += nested
     return rows
-
-
-def _rows_of_field(model: type[BaseModel], name: str, prefix: str) -> list:
-    info = model.model_fields[name]
-    unit = (info.json_schema_extra or {}).get("unit", "")
-    return [(prefix + (info.alias or name), _type(info), "" if unit == "-" else unit,
-             _default(info), info.description or "")]
 
 
 def schema_reference() -> str:
@@ -136,6 +138,6 @@ def schema_reference() -> str:
         return text.replace("|", "\\|").replace("\n", " ")
 
     lines = ["| field | type | unit | default | description |", "|---|---|---|---|---|"]
-    for row in _rows(Scenario, ""):
+    for row in _variant_rows(tuple(MODELS.values()), "", "model", list(MODELS)):
         lines.append("| " + " | ".join(cell(c) for c in row) + " |")
     return "\n".join(lines) + "\n"

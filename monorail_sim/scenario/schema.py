@@ -13,7 +13,7 @@ import re
 import warnings
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from pydantic import PrivateAttr, ValidationInfo, field_validator, model_validator
 
@@ -156,7 +156,7 @@ class TireSpec(StrictModel):
         return params
 
 
-class Tires(StrictModel):
+class TiresSpec(StrictModel):
     """Tire model per group: a plugin name or {model, params}."""
 
     running: TireSpec = quantity(
@@ -176,7 +176,7 @@ class Tires(StrictModel):
     )
 
 
-class Controller(StrictModel):
+class ControllerSpec(StrictModel):
     """Damper controller: an installed plugin and its parameters."""
 
     name: str = quantity("Controller plugin (entry point `monorail_sim.controllers`).", "")
@@ -201,7 +201,7 @@ class Controller(StrictModel):
         return params
 
 
-class Gust(StrictModel):
+class GustSpec(StrictModel):
     """A gust on top of the mean wind."""
 
     profile: Literal["chinese_hat"] = quantity(
@@ -214,7 +214,7 @@ class Gust(StrictModel):
     duration: float = quantity("Duration of the gust, rise to fall.", "s", gt=0)
 
 
-class Wind(StrictModel):
+class WindSpec(StrictModel):
     """Crosswind: mean speed and direction, and an optional gust."""
 
     speed: float = quantity("Mean wind speed over the ground.", "m/s", 0.0, ge=0)
@@ -227,7 +227,7 @@ class Wind(StrictModel):
         ge=0,
         lt=360,
     )
-    gust: Gust | None = quantity("Optional gust; none by default.", "", None)
+    gust: GustSpec | None = quantity("Optional gust; none by default.", "", None)
     coefficients: Path = quantity(
         "Aerodynamic coefficient table over the yaw angle (layout of the shipped file),"
         " relative to the scenario file; default: the shipped monorail_sim/params/aero.yaml,"
@@ -248,7 +248,7 @@ class Wind(StrictModel):
         return path
 
     @model_validator(mode="after")
-    def _gust_above_mean(self) -> Wind:
+    def _gust_above_mean(self) -> WindSpec:
         if self.gust is not None and self.gust.peak_speed <= self.speed:
             raise rule_error(
                 f"must exceed the mean wind speed {self.speed!r} m/s, got {self.gust.peak_speed!r}",
@@ -257,7 +257,7 @@ class Wind(StrictModel):
         return self
 
 
-class Dampers(StrictModel):
+class DampersSpec(StrictModel):
     """The six MR dampers (per bogie vertical right, lateral, vertical left, eq. 2.50)."""
 
     model: Literal["lugre", "bouc_wen"] = quantity(
@@ -283,7 +283,7 @@ class Dampers(StrictModel):
         return path
 
 
-class Sensors(StrictModel):
+class SensorsSpec(StrictModel):
     """What the controller's sensors give it."""
 
     rate: float = quantity(
@@ -298,7 +298,7 @@ class Sensors(StrictModel):
     )
 
 
-class Outputs(StrictModel):
+class OutputsSpec(StrictModel):
     """Which recordings a run writes."""
 
     mcap: bool = quantity("Write run.mcap (Foxglove).", "", True)
@@ -312,7 +312,7 @@ class Outputs(StrictModel):
     )
 
 
-class Metrics(StrictModel):
+class MetricsSpec(StrictModel):
     """Where the run's metrics are evaluated."""
 
     region: Any = quantity(
@@ -344,7 +344,12 @@ class Metrics(StrictModel):
 
 
 class Scenario(StrictModel):
-    """One run: route, vehicle, disturbances, controller, outputs."""
+    """One run: the fields every model has.
+
+    A scenario file is validated as the class of its ``model`` (:func:`scenario_class`):
+    :class:`FullScenario`, :class:`ReducedScenario` or :class:`QuarterCarScenario`. A field
+    another model has and this one has not is refused, naming the model.
+    """
 
     name: str = quantity(
         "Name of the scenario: a plain file name (it names the output folder runs/<name>).",
@@ -366,27 +371,14 @@ class Scenario(StrictModel):
     )
     speed: float = quantity("Vehicle speed along the track (quarter car: over the road), held"
                             " constant.", "m/s", gt=0)
-    track: Track | None = quantity("The route; required except on the quarter car.", "", None)
-    road: Road | None = quantity("The road under the quarter car; quarter car only.", "", None)
-    roughness: RoughnessSpec | None = quantity(
-        "Guideway roughness per tire group; default: smooth surfaces.", "", None
-    )
-    wind: Wind = quantity("Crosswind.", "", default_factory=Wind)
-    tires: Tires = quantity("Tire model per tire group.", "", default_factory=Tires)
-    preload: float = quantity(
-        "Pre-pressure of the guide and stabilizing tires (thesis Table 2.4); at most what"
-        " compresses them by a quarter of their radius (29.7 kN with the shipped vehicle).",
-        "N", 9750.0, gt=0
-    )
-    controller: Controller = quantity(
+    controller: ControllerSpec = quantity(
         "Damper controller: a plugin name or {name, params}.",
         "",
-        default_factory=lambda: Controller(name="passive"),
+        default_factory=lambda: ControllerSpec(name="passive"),
     )
-    dampers: Dampers = quantity("The MR damper model and parameters.", "", default_factory=Dampers)
-    sensors: Sensors = quantity("Controller measurements.", "", default_factory=Sensors)
+    dampers: DampersSpec = quantity("The MR damper model and parameters.", "", default_factory=DampersSpec)
+    sensors: SensorsSpec = quantity("Controller measurements.", "", default_factory=SensorsSpec)
     physics_step: float = quantity("Physics (MuJoCo) time step.", "s", 0.001, gt=0, le=0.01)
-    settle: float = quantity("Settling time before t = 0, not recorded.", "s", 2.0, ge=0)
     duration: Any = quantity(
         "Recorded run time: to_end (the route's end at the scenario speed) or seconds > 0.",
         "s",
@@ -394,8 +386,8 @@ class Scenario(StrictModel):
         label="to_end | float > 0",
     )
     seed: int = quantity("Seed of every random draw (roughness phases, sensor noise).", "", 0, ge=0)
-    outputs: Outputs = quantity("Recordings.", "", default_factory=Outputs)
-    metrics: Metrics = quantity("Where metrics are evaluated.", "", default_factory=Metrics)
+    outputs: OutputsSpec = quantity("Recordings.", "", default_factory=OutputsSpec)
+    metrics: MetricsSpec = quantity("Where metrics are evaluated.", "", default_factory=MetricsSpec)
 
     _source_path: Path | None = PrivateAttr(default=None)
     _source_text: str | None = PrivateAttr(default=None)
@@ -413,9 +405,10 @@ class Scenario(StrictModel):
     @property
     def route_length(self) -> float:
         """Total length of the route [m] (quarter car: the road's length at ``speed``)."""
-        if self.track is None:
+        track = getattr(self, "track", None)
+        if track is None:
             return self.end_time * self.speed
-        return self.track.length
+        return track.length
 
     @property
     def end_time(self) -> float:
@@ -423,13 +416,13 @@ class Scenario(StrictModel):
         the Fig. 5.3 road: the end of its last stage)."""
         if self.duration != "to_end":
             return self.duration
-        if self.track is None:
+        if getattr(self, "track", None) is None:
             return self.road_stages()["bump"][1]
         return self.route_length / self.speed
 
     def require_route(self, what: str) -> None:
         """Raise ValueError unless the scenario has a route (``what`` needs one)."""
-        if self.track is None:
+        if getattr(self, "track", None) is None:
             where = self.source_path or self.name
             raise ValueError(f"{where}: {what} needs a route (track:); model {self.model} runs "
                              "over a road")
@@ -437,9 +430,10 @@ class Scenario(StrictModel):
     def road_stages(self) -> dict[str, tuple[float, float]]:
         """Quarter car: stage name -> (t_start, t_end) [s] of the road (one ``random`` stage
         on an ISO 8608 road)."""
-        if self.road is None:
+        road = getattr(self, "road", None)
+        if road is None:
             raise ValueError("road_stages: not a quarter-car scenario")
-        if self.road.profile == "iso8608":
+        if road.profile == "iso8608":
             return {"random": (0.0, float(self.duration))}
         from monorail_sim.quarter_car.params import stage_times
 
@@ -475,16 +469,24 @@ class Scenario(StrictModel):
             raise rule_error(f"must be > 0 s or 'to_end', got {value!r}")
         return float(value)
 
+    @model_validator(mode="before")
+    @classmethod
+    def _fields_of_the_model(cls, data: Any) -> Any:
+        """A field of another model, or a section this one needs, named with the model."""
+        if not isinstance(data, dict) or cls is Scenario:
+            return data
+        for key in data:
+            if key not in cls.model_fields and key in _MODEL_FIELDS:
+                raise rule_error(cls.UNUSED.get(key, f"not used by model {cls.MODEL}"
+                                                     f" ({cls.UNUSED_WHY})"), (key,))
+        for key in cls.REQUIRED:
+            if data.get(key) is None:
+                raise rule_error(f"required for model {cls.MODEL}", (key,))
+        return data
+
     @model_validator(mode="after")
     def _consistent(self, info: ValidationInfo) -> Scenario:
         _check_parameter_file(self.vehicle, self.model)
-        if self.model == "quarter_car":
-            self._check_quarter_car()
-        elif self.track is None:
-            raise rule_error(f"required for model {self.model}", ("track",))
-        elif self.road is not None:
-            raise rule_error("quarter car only (model: quarter_car); the vehicle runs on track",
-                             ("road",))
         for section, name in (("sensors", "rate"), ("outputs", "pose_rate")):
             rate = getattr(getattr(self, section), name)
             # point at the rate if the file gives it, else at physics_step if given
@@ -499,30 +501,22 @@ class Scenario(StrictModel):
                     f" whole multiple of physics_step {self.physics_step:g} s",
                     at,
                 )
-        if self.duration != "to_end" and self.track is not None:
-            run = self.duration * self.speed
-            if run > self.route_length * (1 + 1e-9):
-                raise rule_error(
-                    f"{self.duration:g} s at {self.speed:g} m/s runs {run:g} m, past the route's"
-                    f" end at {self.route_length:g} m",
-                    ("duration",),
-                )
-        self._check_metrics()
+        self._check_model(info)
         self._check_steps()
-        self._check_sampling()
-        self._check_plugins()
-        if self.track is not None:
-            self._check_rules(info)
+        self._check_controller()
         return self
+
+    def _check_model(self, info: ValidationInfo) -> None:
+        """The checks of the model's own fields (its class's)."""
 
     def _check_steps(self) -> None:
         """The physics steps the run implies, settling included, must stay countable."""
-        settle = self.settle if self.model == "full" else 0.0  # the others need none
+        settle = getattr(self, "settle", 0.0)  # the full model's alone
         steps = (settle + self.end_time) / self.physics_step
         if steps <= MAX_PHYSICS_STEPS:
             return
         given = self.model_fields_set
-        route = ("track",) if self.track is not None else ("road",)
+        route = ("track",) if getattr(self, "track", None) is not None else ("road",)
         at = next(((f,) for f in ("physics_step", "duration", "settle")
                    if f in given and (f != "settle" or settle)), route)
         span = (f"(settle {settle:g} s + run {self.end_time:.4g} s)" if settle
@@ -531,6 +525,45 @@ class Scenario(StrictModel):
             f"the run takes {steps:.4g} physics steps {span} / physics_step"
             f" {self.physics_step:g} s, more than the {MAX_PHYSICS_STEPS} a run may take (about"
             " 2 min and 2.9 GB of recorded steps); raise physics_step or shorten the run", at)
+
+    def _check_controller(self) -> None:
+        """The controller's parameters, checked as a run checks them."""
+        # imported here: the plugins pull in numpy, not needed to read a scenario
+        from monorail_sim.control import Design
+        from monorail_sim.vehicle.names import MR_DAMPERS
+
+        spec = self.controller
+        what = f"controller {spec.name}"
+        dampers = ("quarter_car",) if self.model == "quarter_car" else tuple(MR_DAMPERS)
+        design = Design(sample_time=1.0 / self.sensors.rate, damper_names=dampers,
+                        v_max=float(_damper_parameters(self.dampers.params).v_max),
+                        plant="quarter_car" if self.model == "quarter_car" else "vehicle")
+        try:
+            registry.load(registry.CONTROLLERS, spec.name).from_config(
+                dict(spec.params)).check(design)
+        except (TypeError, ValueError) as exc:
+            raise _plugin_error(exc, what, ("controller",), spec.params) from None
+
+class _RouteScenario(Scenario):
+    """A route and its surroundings: the full and the reduced model."""
+
+    REQUIRED: ClassVar[tuple[str, ...]] = ("track",)
+    UNUSED: ClassVar[dict[str, str]] = {
+        "road": "quarter car only (model: quarter_car); the vehicle runs on track"}
+
+    track: Track = quantity("The route: its segments and whether the design rules are errors.", "")
+    roughness: RoughnessSpec | None = quantity(
+        "Guideway roughness per tire group; default: smooth surfaces.", "", None
+    )
+    wind: WindSpec = quantity("Crosswind.", "", default_factory=WindSpec)
+    preload: float = quantity(
+        "Pre-pressure of the guide and stabilizing tires (thesis Table 2.4); at most what"
+        " compresses them by a quarter of their radius (29.7 kN with the shipped vehicle).",
+        "N", 9750.0, gt=0
+    )
+
+    def _check_model(self, info: ValidationInfo) -> None:
+        self._check_route(info)
 
     def _check_sampling(self) -> None:
         """The roughness band must lie below the Nyquist figure of the tires' sampling."""
@@ -548,26 +581,10 @@ class Scenario(StrictModel):
                 " 1/(2 v dt) is the shortest wave it resolves; lower n_max or physics_step",
                 ("roughness", "band", 1))
 
-    def _check_plugins(self) -> None:
-        """The controller's and the tire models' parameters, checked as a run checks them."""
-        # imported here: the plugins pull in numpy, not needed to read a scenario
-        from monorail_sim.control import Design
-        from monorail_sim.tireset import GROUPS, group_params
-        from monorail_sim.vehicle.names import MR_DAMPERS
+    def _check_preload(self) -> None:
+        """The side tires' preload must leave them a tire (a route model's)."""
+        from monorail_sim.tireset import group_params
 
-        spec = self.controller
-        what = f"controller {spec.name}"
-        dampers = ("quarter_car",) if self.model == "quarter_car" else tuple(MR_DAMPERS)
-        design = Design(sample_time=1.0 / self.sensors.rate, damper_names=dampers,
-                        v_max=float(_damper_parameters(self.dampers.params).v_max),
-                        plant="quarter_car" if self.model == "quarter_car" else "vehicle")
-        try:
-            registry.load(registry.CONTROLLERS, spec.name).from_config(
-                dict(spec.params)).check(design)
-        except (TypeError, ValueError) as exc:
-            raise _plugin_error(exc, what, ("controller",), spec.params) from None
-        if self.model == "quarter_car":
-            return
         vehicle = _parameters(self.vehicle, self.model)
         for group in ("guide", "stabilizing"):
             stiffness = group_params(vehicle, group).radial_stiffness
@@ -578,42 +595,23 @@ class Scenario(StrictModel):
                     f"must be <= {limit:.0f} N: it would compress the {group} tires by"
                     f" preload / K = {self.preload / stiffness * 1e3:.0f} mm, more than"
                     f" {MAX_PRECOMPRESSION:g} of their radius {radius:g} m", ("preload",))
-        for group in GROUPS:
-            tire = getattr(self.tires, group)
-            try:
-                registry.load(registry.TIRE_MODELS, tire.model).from_config(
-                    group_params(vehicle, group), dict(tire.params))
-            except (TypeError, ValueError) as exc:
-                raise _plugin_error(exc, f"tire model {tire.model}", ("tires", group),
-                                    tire.params) from None
 
-    def _check_quarter_car(self) -> None:
-        """The quarter car runs on a road: no route, tires, wind or preload to set."""
-        if self.road is None:
-            raise rule_error("required for model quarter_car", ("road",))
-        for name in ("track", "roughness", "wind", "tires", "preload", "settle"):
-            if name in self.model_fields_set:
-                raise rule_error("not used by model quarter_car (it runs over road:)", (name,))
-        if self.road.profile == "iso8608" and self.duration == "to_end":
-            raise rule_error("an iso8608 road has no end: give the run time in s", ("duration",))
-        region = self.metrics.region
-        if isinstance(region, str) and region not in self.road.stages:
-            raise rule_error(f"must be a stage of the {self.road.profile} road "
-                             f"({', '.join(self.road.stages)}) or [t_start, t_end] in s,"
-                             f" got {region!r}", ("metrics", "region"))
-        end = self.end_time
-        if self.road.profile == "thesis_fig5_3" and self.duration != "to_end":
-            road_end = self.road_stages()["bump"][1]
-            if self.duration > road_end * (1 + 1e-9):
-                raise rule_error(f"{self.duration:g} s runs past the end of the Fig. 5.3 road"
-                                 f" at {road_end:g} s", ("duration",))
-        if isinstance(region, list) and region[1] > end * (1 + 1e-9):
-            raise rule_error(f"t_end must be <= the run time {end:g} s, got {region[1]:g}",
-                             ("metrics", "region", 1))
+    def _check_route(self, info: ValidationInfo) -> None:
+        """A route model's duration, region, roughness sampling and design rules."""
+        if self.duration != "to_end":
+            run = self.duration * self.speed
+            if run > self.route_length * (1 + 1e-9):
+                raise rule_error(
+                    f"{self.duration:g} s at {self.speed:g} m/s runs {run:g} m, past the route's"
+                    f" end at {self.route_length:g} m",
+                    ("duration",),
+                )
+        self._check_metrics()
+        self._check_sampling()
+        self._check_preload()
+        self._check_rules(info)
 
     def _check_metrics(self) -> None:
-        if self.track is None:
-            return
         region = self.metrics.region
         if region in STAGES:
             raise rule_error(f"{region!r} is a quarter-car road stage; on a route use one of "
@@ -643,6 +641,93 @@ class Scenario(StrictModel):
                 collected.append((at, message))
             else:
                 warnings.warn(ScenarioWarning(None, None, format_path(at), message), stacklevel=2)
+
+
+class FullScenario(_RouteScenario):
+    """The full 38-DOF MuJoCo vehicle."""
+
+    MODEL: ClassVar[str] = "full"
+    UNUSED_WHY: ClassVar[str] = ""
+
+    tires: TiresSpec = quantity("Tire model per tire group.", "", default_factory=TiresSpec)
+    settle: float = quantity("Settling time before t = 0, not recorded.", "s", 2.0, ge=0)
+
+    def _check_model(self, info: ValidationInfo) -> None:
+        self._check_route(info)
+        self._check_tires()
+
+    def _check_tires(self) -> None:
+        """The tire models' parameters, checked as a run checks them (the full model's)."""
+        from monorail_sim.tireset import GROUPS, group_params
+
+        vehicle = _parameters(self.vehicle, self.model)
+        for group in GROUPS:
+            tire = getattr(self.tires, group)
+            try:
+                registry.load(registry.TIRE_MODELS, tire.model).from_config(
+                    group_params(vehicle, group), dict(tire.params))
+            except (TypeError, ValueError) as exc:
+                raise _plugin_error(exc, f"tire model {tire.model}", ("tires", group),
+                                    tire.params) from None
+
+
+class ReducedScenario(_RouteScenario):
+    """The 15-DOF reduced model (thesis Sec. 2.4)."""
+
+    MODEL: ClassVar[str] = "reduced"
+    UNUSED_WHY: ClassVar[str] = ("its tires are the vehicle file's linear ones, and it starts "
+                                 "in its static equilibrium: no tire models, no settling")
+
+
+class QuarterCarScenario(Scenario):
+    """The quarter car over a road (thesis chapter 5)."""
+
+    MODEL: ClassVar[str] = "quarter_car"
+    UNUSED_WHY: ClassVar[str] = "it runs over road:"
+    REQUIRED: ClassVar[tuple[str, ...]] = ("road",)
+    UNUSED: ClassVar[dict[str, str]] = {}
+
+    road: Road = quantity("The road under the quarter car.", "")
+
+    def _check_model(self, info: ValidationInfo) -> None:
+        self._check_road()
+
+    def _check_road(self) -> None:
+        """The quarter car's road, duration and region."""
+        if self.road.profile == "iso8608" and self.duration == "to_end":
+            raise rule_error("an iso8608 road has no end: give the run time in s", ("duration",))
+        region = self.metrics.region
+        if isinstance(region, str) and region not in self.road.stages:
+            raise rule_error(f"must be a stage of the {self.road.profile} road "
+                             f"({', '.join(self.road.stages)}) or [t_start, t_end] in s,"
+                             f" got {region!r}", ("metrics", "region"))
+        end = self.end_time
+        if self.road.profile == "thesis_fig5_3" and self.duration != "to_end":
+            road_end = self.road_stages()["bump"][1]
+            if self.duration > road_end * (1 + 1e-9):
+                raise rule_error(f"{self.duration:g} s runs past the end of the Fig. 5.3 road"
+                                 f" at {road_end:g} s", ("duration",))
+        if isinstance(region, list) and region[1] > end * (1 + 1e-9):
+            raise rule_error(f"t_end must be <= the run time {end:g} s, got {region[1]:g}",
+                             ("metrics", "region", 1))
+
+
+#: ``model`` -> the class its scenarios are validated as.
+MODELS: dict[str, type[Scenario]] = {
+    "full": FullScenario, "reduced": ReducedScenario, "quarter_car": QuarterCarScenario}
+# Every field some model has: one a scenario's own model lacks is named as such.
+_MODEL_FIELDS = frozenset(name for cls in MODELS.values() for name in cls.model_fields)
+
+
+def scenario_class(data: Any) -> type[Scenario]:
+    """The class a scenario's data is validated as, by its ``model`` (``full`` if none).
+
+    An unknown ``model`` is validated as a full scenario, whose ``model`` field then names
+    the three.
+    """
+    model = data.get("model", "full") if isinstance(data, dict) else "full"
+    return MODELS.get(model, FullScenario) if isinstance(model, str) else FullScenario
+
 
 
 def _rule_findings(scenario: Scenario) -> list:
