@@ -1,22 +1,23 @@
 """Vehicle layout: where every body, wheel and site sits, and the mass split.
 
-Pure geometry from :class:`~monorail_sim.vehicle.params.VehicleParams`; the MJCF
+Pure geometry from the vehicle parameters (a
+:class:`~monorail_sim.vehicle.params.VehicleParams`, read by attribute); the MJCF
 writer turns it into XML. Positions are in the frame of the body that carries
 them (vehicle axes: x forward, y left, z up), the home pose has the beam top at
 z = 0 with its centreline on the world x axis.
+
+This module sits below :mod:`monorail_sim.vehicle.params`, which checks with
+:func:`bogie_frame` that a parameter file leaves a physical bogie frame: of the package
+it imports :mod:`~monorail_sim.vehicle.names` alone.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from monorail_sim.vehicle import names
-
-if TYPE_CHECKING:
-    from monorail_sim.vehicle.params import VehicleParams
 
 #: Which tire group each wheel belongs to and its (x, y) signs: +x front end, +y left.
 _WHEEL_SIGNS = {
@@ -100,7 +101,7 @@ def wheel_inertia(group_params, group: str) -> np.ndarray:
     return np.array([trans, trans, spin])
 
 
-def wheels(p: VehicleParams) -> list[Wheel]:
+def wheels(p) -> list[Wheel]:
     """The ten wheels of one bogie (both bogies are identical).
 
     Parameters
@@ -135,7 +136,7 @@ def wheels(p: VehicleParams) -> list[Wheel]:
     return out
 
 
-def bogie_frame(p: VehicleParams) -> Inertial:
+def bogie_frame(p) -> Inertial:
     """Bogie frame inertial: the assembly minus its ten wheels.
 
     Parameters
@@ -181,7 +182,7 @@ def _steiner(mass: float, r: np.ndarray) -> np.ndarray:
     return mass * (float(r @ r) * np.eye(3) - np.outer(r, r))
 
 
-def root_positions(p: VehicleParams) -> dict[str, np.ndarray]:
+def root_positions(p) -> dict[str, np.ndarray]:
     """World positions of the car body and bogie origins (COGs) at home [m]."""
     g = p.geometry
     return {
@@ -191,7 +192,7 @@ def root_positions(p: VehicleParams) -> dict[str, np.ndarray]:
     }
 
 
-def body_sites(p: VehicleParams) -> list[Site]:
+def body_sites(p) -> list[Site]:
     """Accelerometer sites on the car floor, in the car-body frame."""
     g = p.geometry
     z = g.floor_height - g.body_cog_height
@@ -200,7 +201,7 @@ def body_sites(p: VehicleParams) -> list[Site]:
             for a, x in zip(names.ACCELEROMETERS, xs, strict=True)]
 
 
-def attachment_sites(p: VehicleParams, bogie: str) -> list[Site]:
+def attachment_sites(p, bogie: str) -> list[Site]:
     """Both ends of every force element between the car body and one bogie.
 
     Parameters

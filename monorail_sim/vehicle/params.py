@@ -21,6 +21,7 @@ from typing import Any
 
 from monorail_sim import params_file
 from monorail_sim.params_file import ParameterError
+from monorail_sim.vehicle import layout
 
 #: The shipped parameter file.
 DEFAULT_PATH = Path(__file__).resolve().parents[1] / "params" / "vehicle.yaml"
@@ -337,6 +338,4 @@ def _check_consistency(p: VehicleParams) -> None:
             f"the stabilizing tires' lower edge is {-stab_bottom:.4g} m below the beam top, "
             f"below the beam bottom ({g.beam_depth:g} m)",
         )
-    from monorail_sim.vehicle import layout  # deferred: layout imports this module
-
     layout.bogie_frame(p)  # raises if the wheels leave no positive-definite frame
