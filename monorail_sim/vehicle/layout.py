@@ -82,7 +82,7 @@ def wheel_inertia(group_params, group: str) -> np.ndarray:
 
     Parameters
     ----------
-    group_params : RunningTire or GuideTire or StabilizingTire
+    group_params : TireConstants
         The tire group's parameters (mass, spin inertia, width).
     group : str
         ``running`` (spin about y) or ``guide`` / ``stabilizing`` (about z).

@@ -73,57 +73,56 @@ class Suspension:
 
 
 @dataclass(frozen=True)
-class RunningTire:
+class TireConstants:
+    """What every tire group has: slip, size and wheel constants.
+
+    The groups add their radial and cornering constants under the thesis's own names
+    (K2 for the running tires, K3 guide, K4 stabilizing), so the file reads as Appendix B.
+    """
+
+    Kx: float = _q("N")
+    mu: float = _q("-")
+    relaxation_length: float = _q("m")
+    radius: float = _q("m")
+    width: float = _q("m")
+    mass: float = _q("kg")
+    spin_inertia: float = _q("kg m^2")
+    armature: float = _q("kg m^2", positive=False)
+
+
+@dataclass(frozen=True)
+class RunningTire(TireConstants):
     """Running tire: radial K2 C2, cornering Ky2, aligning Ktz."""
 
     K2: float = _q("N/m")
     C2: float = _q("N s/m", positive=False)
     Ky2: float = _q("N/rad")
     Ktz: float = _q("N m/rad")
-    Kx: float = _q("N")
-    mu: float = _q("-")
-    relaxation_length: float = _q("m")
-    radius: float = _q("m")
-    width: float = _q("m")
-    mass: float = _q("kg")
-    spin_inertia: float = _q("kg m^2")
-    armature: float = _q("kg m^2", positive=False)
 
 
 @dataclass(frozen=True)
-class GuideTire:
+class SideTire(TireConstants):
+    """What guide and stabilizing tires add: the rated load of the tire."""
+
+    rated_load: float = _q("N")
+
+
+@dataclass(frozen=True)
+class GuideTire(SideTire):
     """Guide tire: radial K3 C3, tangential (vertical) Ky3."""
 
     K3: float = _q("N/m")
     C3: float = _q("N s/m", positive=False)
     Ky3: float = _q("N/rad")
-    Kx: float = _q("N")
-    mu: float = _q("-")
-    relaxation_length: float = _q("m")
-    radius: float = _q("m")
-    width: float = _q("m")
-    mass: float = _q("kg")
-    spin_inertia: float = _q("kg m^2")
-    armature: float = _q("kg m^2", positive=False)
-    rated_load: float = _q("N")
 
 
 @dataclass(frozen=True)
-class StabilizingTire:
+class StabilizingTire(SideTire):
     """Stabilizing tire: radial K4 C4, tangential (vertical) Ky4."""
 
     K4: float = _q("N/m")
     C4: float = _q("N s/m", positive=False)
     Ky4: float = _q("N/rad")
-    Kx: float = _q("N")
-    mu: float = _q("-")
-    relaxation_length: float = _q("m")
-    radius: float = _q("m")
-    width: float = _q("m")
-    mass: float = _q("kg")
-    spin_inertia: float = _q("kg m^2")
-    armature: float = _q("kg m^2", positive=False)
-    rated_load: float = _q("N")
 
 
 @dataclass(frozen=True)
