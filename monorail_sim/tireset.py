@@ -1,10 +1,13 @@
 """The vehicle's twenty tires as arrays, with the tire model plugin of each group.
 
 Tires are ordered by group (8 running, 8 guide, 4 stabilizing; front bogie first within
-each group), so that a group is a contiguous slice of every per-tire array and each tire
-model is called once per step on a view. The guide and stabilizing tires are pressed onto
-the beam by a geometric interference: their unloaded radius is the wheel's radius plus
-``preload / radial stiffness`` (thesis Table 2.4: 9.75 kN is 30 mm at 325 kN/m).
+each group), so that a group is a contiguous slice of every per-tire array. The
+``monorail.guideway_contact`` plugin computes the forces (its configuration:
+:meth:`TireSet.plugin_config`); the Python tire model instances give it their parameters
+and are its reference, called once on a group's slice. The guide and stabilizing tires
+are pressed onto the beam by a geometric interference: their unloaded radius is the
+wheel's radius plus ``preload / radial stiffness`` (thesis Table 2.4: 9.75 kN is 30 mm at
+325 kN/m).
 """
 
 from __future__ import annotations

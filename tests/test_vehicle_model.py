@@ -129,7 +129,8 @@ BAD_INPUTS = {
     "bare estimate": (_set("geometry.Lx1.source", "estimate:"), "geometry.Lx1", "reason"),
     "bad source": (_set("geometry.Lx1.source", "guess"), "geometry.Lx1", "must start with"),
     "not an entry": (_set("body.Ixx", 27000.0), "body.Ixx", "must be a mapping"),
-    # parameters.md's 1.85 m body COG: bogie COG 0.865 m puts the guide tires above the beam
+    # a body COG 1.85 m up (vehicle.yaml's header): bogie COG 0.865 m puts the guide tires
+    # above the beam
     "guide above beam": (_set("geometry.Lz6.value", 0.865), "geometry.Lz6", "above the beam top"),
     "Lz5 not radius": (_set("geometry.Lz5.value", 0.45), "geometry.Lz5", "tires.running.radius"),
     "Ly1 not half beam": (_set("geometry.Ly1.value", 0.4), "geometry.Ly1", "beam_width / 2"),

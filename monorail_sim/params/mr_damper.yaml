@@ -25,8 +25,9 @@
 #     scale of 12.8;
 #   - lateral air suspension C5 = 333.6 kN s/m gives 33 kN at 0.1 m/s; a x10 damper adds
 #     6.4 kN there (19 %): meaningful, the thesis doubles the dampers for it (Sec. 4.1);
-#   - reference/parameters.md asks for peak forces of the order of 10 kN at the 0.2-0.3 m/s
-#     of suspension strokes: x10 gives 8.2 kN at 0.2 m/s and 10.0 kN at 0.3 m/s, 2 V.
+#   - the thesis says a mid-size MR damper supplies the force (Sec. 6.1), i.e. peak forces
+#     of the order of 10 kN at the 0.2-0.3 m/s of suspension strokes: x10 gives 8.2 kN at
+#     0.2 m/s and 10.0 kN at 0.3 m/s, 2 V.
 # The thesis's own nominal actuator model, eq. 3.3, also carries a factor 10 in front of
 # its gain (G_m = 10 * 1360 / (0.001 s + 1)), though the thesis does not say why.
 # We take 10 (round, between the two criteria). Scaling every force coefficient by one

@@ -9,7 +9,8 @@
 #   - value in SI units (kg, m, s, N, rad); the thesis's t, kN/m, kN s/m are converted.
 #   - unit is checked against the schema (a wrong unit is an error, not a conversion).
 #   - source is "thesis <where>" or "estimate: <reason>". Estimates fill what the thesis
-#     leaves out (reference/parameters.md); replace them when you have better data.
+#     leaves out (longitudinal distances, inertias, tire sizes; mjcf/README.md tells how
+#     each was derived); replace them when you have better data.
 # Unknown or missing keys and non-positive stiffnesses, masses, inertias or lengths raise.
 # Write exponents with a sign and a dot (1.0e+7): YAML 1.1 reads 1e7 as text.
 #
@@ -27,8 +28,9 @@
 #   running-tire axle  0.503  m   (Lz5 = running-tire radius)
 #   guide-tire centres -0.3075 m  (Lz6 - Lz3)
 #   stab-tire centres  -1.2775 m  (Lz6 - Lz3 - Lz4; the beam is 1.5 m deep)
-# parameters.md's "body COG about 1.85 m" (air-spring seat 0.95 m + Lz1) would need the
-# bogie COG at 0.865 m and put the guide-tire centres 0.03 m above the beam top: rejected.
+# A first estimate of the body COG, "about 1.85 m" (an air-spring seat at 0.95 m + Lz1),
+# would need the bogie COG at 0.865 m and put the guide-tire centres 0.03 m above the beam
+# top: rejected.
 
 # Car body (thesis m11), inertia about its COG.
 body:
@@ -137,7 +139,7 @@ geometry:
   Lz4: {value: 0.97, unit: m, source: "thesis Appendix B: Lz4 = 0.97 m, stabilizing tires below the guide tires"}
   Lz5: {value: 0.503, unit: m, source: "estimate: running-tire axle above the running surface (eq. 2.35) = running-tire radius, tires just touching (must equal tires.running.radius)"}
   Lz6: {value: 0.53, unit: m, source: "estimate: bogie COG above the running surface (H_cog2i, eq. 2.35, 2.45), about running-axle height (0.50-0.55 m); it must be at most 0.7375 m for the guide tires to run on the beam side"}
-  beam_width: {value: 0.85, unit: m, source: "estimate: Hitachi large-type beam 850 x 1500 mm (DESIGN.md: beam 850 mm wide)"}
+  beam_width: {value: 0.85, unit: m, source: "thesis Sec. 6.2: the guideway beam 'has a width of 850 mm' (the Hitachi large-type beam, 850 x 1500 mm)"}
   beam_depth: {value: 1.5, unit: m, source: "estimate: Hitachi large-type beam 850 x 1500 mm"}
   floor_height: {value: 1.15, unit: m, source: "estimate: car floor above the running-tire tops (1.006 m) plus 0.15 m of floor structure; accelerometer sites"}
   air_spring_height: {value: 0.25, unit: m, source: "estimate: working height of a metro air spring (0.2-0.3 m), centred on the suspension plane"}

@@ -10,8 +10,9 @@ hinges (nv = 6 + 12 + 20 = 38). All geometry is visual; MuJoCo contacts are
 disabled, because the guideway is analytic. The secondary suspension is inside
 the model, as ``monorail.bushing`` engine-plugin instances (``suspension.py``);
 the tire contact, the crosswind and the drive are plugins too (``monorail.guideway_contact``,
-``monorail.crosswind``, ``monorail.drive``) when their configuration is given; the damper
-forces are still computed by the co-simulation and applied through ``xfrc_applied``.
+``monorail.crosswind``, ``monorail.drive``) when their configuration is given, and the
+six MR dampers are actuators of the ``monorail.mr_damper`` plugin (``ctrl`` the voltage;
+:mod:`monorail_sim.dampers.actuator`).
 """
 
 from __future__ import annotations
@@ -32,8 +33,8 @@ from monorail_sim.vehicle.params import DEFAULT_PATH, VehicleParams, load_params
 #: Where the committed MJCF files live (the repository's ``mjcf/`` folder).
 MJCF_DIR = Path(__file__).resolve().parents[2] / "mjcf"
 
-# The co-simulation's default physics step (DESIGN.md: "per physics step (default 1 ms)");
-# a scenario's physics_step overrides model.opt.timestep.
+# The co-simulation's default physics step, the default of a scenario's physics_step
+# (monorail_sim/scenario/schema.py), which overrides model.opt.timestep.
 TIMESTEP = 0.001
 # Standard gravity as used by the thesis (g = 9.81 m/s^2, eq. 2.38-2.44).
 GRAVITY = 9.81
