@@ -42,15 +42,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
 
-import yaml
 from pydantic import Field, ValidationError, ValidationInfo, field_validator, model_validator
 
 from monorail_sim.folder import locked
 from monorail_sim.progress import clock
 from monorail_sim.scenario import Scenario, ScenarioError, load, override, parse_path
 from monorail_sim.scenario.base import StrictModel, quantity, rule_error
+from monorail_sim.scenario.document import read_mapping
 from monorail_sim.scenario.errors import format_path
-from monorail_sim.scenario.lines import DocumentError, LineMap, parse
+from monorail_sim.scenario.lines import LineMap
 from monorail_sim.scenario.messages import convert
 from monorail_sim.scenario.schema import check_file_name
 
@@ -330,7 +330,8 @@ def loads_sweep(text: str, filename: str = "<string>", max_runs: int | None = No
     max_runs, announce, workers
         As :func:`load_sweep`.
     """
-    data, lines = _parse(text, filename)
+    data, lines = read_mapping(text, filename, SweepError,
+                               "sweep fields (base, and grid or runs)", _bracket_hint)
     folder = Path.cwd() if filename.startswith("<") else Path(filename).resolve().parent
     try:
         spec = SweepSpec.model_validate(data, context={"base_dir": folder})
@@ -361,26 +362,11 @@ def loads_sweep(text: str, filename: str = "<string>", max_runs: int | None = No
                  spec.name or stem, spec, base, keys, runs)
 
 
-def _parse(text: str, file: str) -> tuple[dict, LineMap]:
-    try:
-        data, lines = parse(text)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line = None if mark is None else mark.line + 1
-        problem = exc.problem or exc.context or "cannot be parsed"
-        if "got '['" in problem and "'}'" in problem:
-            problem += ' (inside { } quote a field path with brackets: "track.segments[2].radius")'
-        raise SweepError(file, line, "", f"malformed YAML: {problem}") from None
-    except yaml.YAMLError as exc:
-        raise SweepError(file, None, "", f"malformed YAML: {exc}") from None
-    except DocumentError as exc:
-        raise SweepError(file, exc.line, format_path(exc.path), str(exc)) from None
-    if lines is None:
-        raise SweepError(file, None, "", "file is empty; expected base and grid or runs")
-    if not isinstance(data, dict):
-        raise SweepError(file, lines.values[()], "", "top level must be a mapping of sweep "
-                         f"fields, got {type(data).__name__}")
-    return data, lines
+def _bracket_hint(problem: str) -> str:
+    """A flow mapping of field paths with unquoted brackets: say how to write it."""
+    if "got '['" in problem and "'}'" in problem:
+        return ' (inside { } quote a field path with brackets: "track.segments[2].radius")'
+    return ""
 
 
 def _combinations(spec: SweepSpec) -> list[tuple[dict, dict]]:

@@ -6,11 +6,10 @@ import os
 import warnings
 from pathlib import Path
 
-import yaml
 from pydantic import ValidationError
 
+from monorail_sim.scenario.document import read_mapping
 from monorail_sim.scenario.errors import ScenarioError, ScenarioWarning, format_path
-from monorail_sim.scenario.lines import DocumentError, parse
 from monorail_sim.scenario.messages import convert
 from monorail_sim.scenario.schema import Scenario
 
@@ -83,40 +82,8 @@ def loads(text: str, filename: str = "<string>") -> Scenario:
     return _build(text, filename, base)
 
 
-def _kind(value: object) -> str:
-    if value is None:
-        return "null"
-    if isinstance(value, list):
-        return "a list"
-    if isinstance(value, str):
-        return f"the string {value!r}"
-    return f"a {type(value).__name__}"
-
-
 def _build(text: str, file: str, base_dir: Path) -> Scenario:
-    try:
-        data, lines = parse(text)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        problem = exc.problem or exc.context or "cannot be parsed"
-        line = None if mark is None else mark.line + 1
-        context = ""
-        if exc.context and exc.problem:
-            started = exc.context_mark.line + 1 if exc.context_mark else None
-            where = f" started on line {started}" if started not in (None, line) else ""
-            context = f" ({exc.context}{where})"
-        raise ScenarioError(file, line, "", f"malformed YAML: {problem}{context}") from None
-    except yaml.YAMLError as exc:
-        raise ScenarioError(file, None, "", f"malformed YAML: {exc}") from None
-    except DocumentError as exc:
-        raise ScenarioError(file, exc.line, format_path(exc.path), str(exc)) from None
-    if lines is None:
-        raise ScenarioError(file, None, "", "file is empty; expected a mapping of scenario fields")
-    if not isinstance(data, dict):
-        raise ScenarioError(
-            file, lines.values[()], "",
-            f"top level must be a mapping of scenario fields, got {_kind(data)}",
-        )
+    data, lines = read_mapping(text, file, ScenarioError, "scenario fields")
     findings: list = []
     try:
         scenario = Scenario.model_validate(
