@@ -93,6 +93,29 @@ def read_text(path, error_type: type = ParameterError) -> str:
         raise error_type(str(path), None, "", f"cannot read file: {exc}") from exc
 
 
+def load(path, default: Path, parse_text, error_type: type = ParameterError) -> Any:
+    """Read a parameter file and parse it with its own parser.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path or None
+        The file; ``default`` (the shipped one) when None.
+    default : pathlib.Path
+        The shipped file.
+    parse_text : callable
+        The file's parser, ``parse_text(text, filename)`` (e.g. ``parse_params``).
+    error_type : type
+        Error class ``(file, line, path, message)`` for a file that cannot be read.
+
+    Returns
+    -------
+    Any
+        What ``parse_text`` returns; its errors name the file as given.
+    """
+    path = Path(default if path is None else path)
+    return parse_text(read_text(path, error_type), str(path))
+
+
 def parse(text: str, filename: str, error_type: type = ParameterError) -> tuple[Any, Context]:
     """Parse YAML text and record the line of every mapping key.
 

@@ -144,16 +144,10 @@ def load_aero_table(path: str | Path | None = None) -> AeroTable:
     Returns
     -------
     AeroTable
-        The validated table.
-
-    Raises
-    ------
-    AeroTableError
-        On an unknown or missing key, a wrong unit, a non-finite number, beta_deg not
-        strictly increasing or outside [0, 180]; the message names file, line and key.
+        As :func:`parse_aero_table` gives it, which also says what it raises (an
+        unreadable file is an AeroTableError too).
     """
-    path = Path(DEFAULT_TABLE if path is None else path)
-    return parse_aero_table(params_file.read_text(path, AeroTableError), str(path))
+    return params_file.load(path, DEFAULT_TABLE, parse_aero_table, AeroTableError)
 
 
 def parse_aero_table(text: str, filename: str = "<string>") -> AeroTable:
@@ -174,7 +168,8 @@ def parse_aero_table(text: str, filename: str = "<string>") -> AeroTable:
     Raises
     ------
     AeroTableError
-        As :func:`load_aero_table`.
+        On an unknown or missing key, a wrong unit, a non-finite number, beta_deg not
+        strictly increasing or outside [0, 180]; the message names file, line and key.
     """
     data, ctx = params_file.parse(text, filename, AeroTableError)
     fail = ctx.error

@@ -213,16 +213,10 @@ def load_params(path: str | Path | None = None) -> DamperParams:
     Returns
     -------
     DamperParams
-        The parameters in SI units (published coefficients and the force scale).
-
-    Raises
-    ------
-    ParameterError
-        On an unknown or missing key, a wrong unit, a missing source or a value out of
-        range; the message names the file, line and key path.
+        As :func:`parse_params` gives it, which also says what it raises (an unreadable
+        file is a ParameterError too).
     """
-    path = Path(DEFAULT_PATH if path is None else path)
-    return parse_params(params_file.read_text(path), str(path))
+    return params_file.load(path, DEFAULT_PATH, parse_params)
 
 
 def parse_params(text: str, filename: str = "<string>") -> DamperParams:
@@ -238,12 +232,13 @@ def parse_params(text: str, filename: str = "<string>") -> DamperParams:
     Returns
     -------
     DamperParams
-        The parameters in SI units.
+        The parameters in SI units (published coefficients and the force scale).
 
     Raises
     ------
     ParameterError
-        As :func:`load_params`.
+        On an unknown or missing key, a wrong unit, a missing source or a value out of
+        range; the message names the file, line and key path.
     """
     data, ctx = params_file.parse(text, filename)
     values = params_file.build(DamperParams, data, "", ctx, top=DamperParams,

@@ -260,17 +260,10 @@ def load_params(path: str | Path | None = None) -> VehicleParams:
     Returns
     -------
     VehicleParams
-        The parameters in SI units.
-
-    Raises
-    ------
-    ParameterError
-        On a missing or unknown key, a wrong unit, a missing source, a
-        non-positive stiffness, mass, inertia or length, or an inconsistent
-        geometry; the message names the file, line and key path.
+        As :func:`parse_params` gives it, which also says what it raises (an unreadable
+        file is a ParameterError too).
     """
-    path = Path(DEFAULT_PATH if path is None else path)
-    return parse_params(params_file.read_text(path), str(path))
+    return params_file.load(path, DEFAULT_PATH, parse_params)
 
 
 def parse_params(text: str, filename: str = "<string>") -> VehicleParams:
@@ -291,7 +284,9 @@ def parse_params(text: str, filename: str = "<string>") -> VehicleParams:
     Raises
     ------
     ParameterError
-        As :func:`load_params`.
+        On a missing or unknown key, a wrong unit, a missing source, a
+        non-positive stiffness, mass, inertia or length, or an inconsistent
+        geometry; the message names the file, line and key path.
     """
     data, ctx = params_file.parse(text, filename)
     groups = params_file.build(VehicleParams, data, "", ctx, top=VehicleParams)
