@@ -262,9 +262,12 @@ def test_report_of_the_full_thesis_sweeps(tmp_path):
             table = run_sweep(file, runs / file.stem)
             bad = table[table["status"] != "complete"]
             # at 15 m/s the R 60 m circle rolls the bogie off the beam (thesis Sec. 6.1: the
-            # speed is too high below R 200 m); a divergence is a result, shown in its cell
+            # speed is too high below R 200 m; test_scenarios_run.DIVERGING): those four
+            # runs diverge, and no other; a divergence is a result, shown in its cell
             assert (bad["status"] == "diverged").all(), bad[["run", "status", "message"]]
-            assert file.stem == "thesis_table_6_1" or bad.empty, bad[["run", "message"]]
+            meant = (table[table["track.segments[2].radius"] == 60]
+                     if file.stem == "thesis_table_6_1" else table.iloc[:0])
+            assert list(bad["run"]) == list(meant["run"]), bad[["run", "message"]]
         rows = maxspeed.max_speed_table([50, 100, 150, 200, 300], [0.03, 0.05, 0.08, 0.12],
                                         13000.0)
     (runs / "table_2_5.json").write_text(json.dumps(maxspeed.to_json(rows)))
