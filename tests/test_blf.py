@@ -8,7 +8,7 @@ from dataclasses import fields
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, whole_r200
 from scipy import signal
 
 from controllers.base import Design
@@ -255,6 +255,38 @@ def test_runs_the_r200_route_on_the_full_vehicle():
     sim, r = _vehicle(duration=5.0)
     assert r.time[-1] == pytest.approx(5.0, abs=0.01)
     _check_vehicle(sim, r)
+
+
+@pytest.fixture(scope="module")
+def r200_blf():
+    return whole_r200("blf")
+
+
+def test_lowers_the_travel_and_the_lateral_motion_against_passive(r200_blf, r200_passive):
+    """BLF keeps every damper's travel and the lateral motion below passive's.
+
+    Its design regulates z1 = x1 - x3_bar under a barrier Lyapunov function on the
+    suspension travel (thesis Sec. 4.2, eq. 4.13-4.22: "suspension rattle space usage ...
+    should be restricted"), and the thesis shows it on the front bogie's lateral
+    displacement (Sec. 6.1, Table 6.1) and the body's (Fig. 6.5). The whole Sec. 6.1
+    R 200 m route (15 m/s, 5 % cant, ISO 8608 roughness, seed 1), default parameters,
+    against the dampers at 0 V:
+
+    - ``nsd_ptp`` (travel peak to peak over 25 mm) of every damper: front vertical R
+      0.1483 against 0.1765 (-16.0 %), front lateral 0.2441 / 0.2553 (-4.4 %), front
+      vertical L 0.1282 / 0.1525 (-15.9 %), rear vertical R 0.1941 / 0.2395 (-19.0 %), rear
+      lateral 0.2404 / 0.2536 (-5.2 %), rear vertical L 0.1732 / 0.2032 (-14.7 %);
+    - ``body_lateral_ptp`` 58.96 against 60.43 mm (-2.4 %);
+    - ``front_bogie_lateral_ptp`` (Table 6.1) 62.93 against 63.21 mm: lower, by 0.44 %
+      only;
+    - the price (the thesis: "acceleration related dynamics are disregarded"):
+      ``comfort_vertical_wk`` 0.04825 against 0.03710 m/s^2 (+30 %), not asserted.
+    """
+    ours, passive = r200_blf[0]["metrics"], r200_passive[0]["metrics"]
+    for d in names.MR_DAMPERS:
+        assert ours["nsd_ptp"][d] < 0.97 * passive["nsd_ptp"][d], d
+    assert ours["body_lateral_ptp"] < 0.985 * passive["body_lateral_ptp"]
+    assert ours["front_bogie_lateral_ptp"] < passive["front_bogie_lateral_ptp"]
 
 
 @pytest.mark.slow

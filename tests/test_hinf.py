@@ -10,6 +10,7 @@ import warnings
 import control
 import numpy as np
 import pytest
+from conftest import whole_r200
 
 from controllers import hinf
 from controllers import hinf_design as hd
@@ -281,6 +282,35 @@ def test_default_design_passes_its_checks(model, slycot, cache, case):
     assert rep["vehicle_order"] == 57 and rep["generalised_order"] == rep["plant_order"] + 48
     assert all(v < 0 for v in rep["unreduced_max_re"].values())
     assert rep["synthesis_seconds"] < 300.0
+
+
+def test_effect_against_passive_on_the_r200_route(cache, slycot, r200_passive):
+    """H-infinity calms the body's yaw but not its vertical acceleration, against passive.
+
+    Its design minimises the weighted body vertical acceleration, lateral acceleration and
+    yaw rate (thesis eq. 3.7, case 1: ``controllers/hinf_design.py``, output z). The whole
+    Sec. 6.1 R 200 m route (15 m/s, 5 % cant, ISO 8608 roughness, seed 1), the default
+    design, against the dampers at 0 V:
+
+    - yaw rate (d/dt of ``car_body/yaw``), RMS about its mean: 0.5628 against 0.6150
+      mrad/s (-8.5 %);
+    - lateral: ``body_lateral_accel_rms`` 0.4859 against 0.4875 m/s^2 (-0.33 %; the
+      quasi-static curving part dominates it), ``comfort_lateral_wd`` 0.02153 against
+      0.02103 m/s^2 (+2.3 %): not asserted;
+    - vertical, the design goal NOT reached: ``body_vertical_accel_rms`` 0.07589 against
+      0.07317 m/s^2 (+3.7 %), ``comfort_vertical_wk`` 0.04608 against 0.03710 m/s^2
+      (+24 %; seed 2: 0.04489 against 0.03710, +21 %), asserted as measured.
+    """
+    (summary, body), (passive_summary, passive_body) = whole_r200("hinf"), r200_passive
+
+    def yaw_rate_rms(b):
+        rate = np.gradient(b["car_body/yaw"], 1e-3)  # recorded at the 1 ms physics step
+        return np.std(rate)
+
+    assert yaw_rate_rms(body) < 0.95 * yaw_rate_rms(passive_body)
+    ours, passive = summary["metrics"], passive_summary["metrics"]
+    assert ours["body_vertical_accel_rms"] > passive["body_vertical_accel_rms"]
+    assert ours["comfort_vertical_wk"] > 1.1 * passive["comfort_vertical_wk"]
 
 
 @pytest.mark.slow

@@ -9,6 +9,7 @@ import warnings
 import numpy as np
 import pytest
 
+from conftest import whole_r200
 from controllers.base import Design
 from controllers.basic import Constant, Passive
 from controllers.qlf import QLF, QLFParams, _qlf_step, local_models
@@ -224,6 +225,38 @@ def check_vehicle(sim, r):
 def test_r200_route_first_seconds():
     sim, r = run_vehicle(5.0)
     check_vehicle(sim, r)
+
+
+@pytest.fixture(scope="module")
+def r200_qlf():
+    return whole_r200("qlf")
+
+
+def test_lowers_the_body_vertical_displacement_against_passive(r200_qlf, r200_passive):
+    """QLF regulates the car body's displacement: vertically it does, laterally hardly.
+
+    Its design drives the tracking error of the body's displacement to zero (thesis Sec.
+    4.1, eq. 4.1-4.2: e = x_s - x_sd, x_sd = 0; "the adaptive controller is designed to
+    minimize displacement"), here per damper at the body end (``controllers/qlf.py``). The
+    whole Sec. 6.1 R 200 m route (15 m/s, 5 % cant, ISO 8608 roughness, seed 1), default
+    parameters, against the dampers at 0 V:
+
+    - the body's vertical displacement relative to the track (``car_body/vertical``):
+      7.208 mm peak to peak against 7.547 mm (-4.5 %), standard deviation 1.2145 mm
+      against 1.2554 mm (-3.3 %);
+    - its lateral displacement and roll are left as they were: ``body_lateral_ptp`` 60.29
+      against 60.43 mm (-0.24 %), ``body_roll_ptp`` 53.18 against 53.26 mrad (-0.16 %),
+      asserted as measured (within 1 %): the lateral loops' design goal is not reached;
+    - the price, as the thesis's Table 4.2 reports for its adaptive control:
+      ``comfort_vertical_wk`` 0.04004 against 0.03710 m/s^2 (+7.9 %), not asserted.
+    """
+    (summary, body), (passive_summary, passive_body) = r200_qlf, r200_passive
+    z, z0 = body["car_body/vertical"], passive_body["car_body/vertical"]
+    assert np.ptp(z) < 0.97 * np.ptp(z0), (np.ptp(z), np.ptp(z0))
+    assert np.std(z) < 0.98 * np.std(z0), (np.std(z), np.std(z0))
+    ours, passive = summary["metrics"], passive_summary["metrics"]
+    for key in ("body_lateral_ptp", "body_roll_ptp"):
+        assert ours[key] == pytest.approx(passive[key], rel=0.01), key
 
 
 @pytest.mark.slow

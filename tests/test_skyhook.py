@@ -8,6 +8,7 @@ import warnings
 import numpy as np
 import pytest
 
+from conftest import whole_r200
 from controllers.base import Design
 from controllers.basic import Passive
 from controllers.skyhook import (
@@ -247,6 +248,25 @@ def test_r200_route_first_seconds():
     # the vertical body-end velocities are those of a rolling, pitching, heaving body:
     # of the order of the roughness-driven motion, not a drift
     assert rms(r["controller/mr_front_vertical_R/body_velocity"]) < 0.05
+
+
+@pytest.fixture(scope="module")
+def r200_skyhook():
+    return whole_r200("skyhook")
+
+
+def test_lowers_vertical_vibration_against_passive_on_the_r200_route(r200_skyhook,
+                                                                       r200_passive):
+    """Skyhook exists to calm the car body's vertical motion, and it does, a little.
+
+    The whole Sec. 6.1 R 200 m route (15 m/s, 5 % cant, ISO 8608 roughness, seed 1),
+    default parameters, against the dampers at 0 V:
+    ``comfort_vertical_wk`` 0.03602 against 0.03710 m/s^2 (-2.9 %; on seed 2 0.03588 against
+    0.03710, -3.3 %), ``body_vertical_accel_rms`` 0.07062 against 0.07317 m/s^2 (-3.5 %).
+    """
+    ours, passive = r200_skyhook[0]["metrics"], r200_passive[0]["metrics"]
+    for key in ("comfort_vertical_wk", "body_vertical_accel_rms"):
+        assert ours[key] < 0.98 * passive[key], (key, ours[key], passive[key])
 
 
 @pytest.mark.slow
