@@ -3,7 +3,7 @@
 The figures of Table 5.2-5.4 and Fig. 5.11. The quarter car's channels are displacements
 from static equilibrium, so ``sprung/acceleration`` is already the dynamic vertical
 acceleration and ``tire/dynamic_force`` the tire force less the static load. Its one damper
-is named ``quarter_car`` (``monorail_sim.quarter_loop``); per-damper and per-tire metrics
+is named ``quarter_car`` (``monorail_sim.quarter_car.loop``); per-damper and per-tire metrics
 use that key.
 
 - ``dlc`` (Table 5.2, [Mucka 2017]): std(``tire/dynamic_force``) / ((m_s + m_u) g), the
