@@ -28,9 +28,9 @@ What is compared
   factor in NRMSE, while peak-to-peak normalisation would also count the excursion of a
   transient and flatter a steady error (it is reported too, as ``nrmse_ptp``); the peak
   (largest magnitude, with its sign and time) and the RMS of each model's signal.
-- The damper forces: the reduced model runs with zero damper forces
-  (:func:`monorail_sim.reduced.run`); the full model runs the scenario's controller and
-  dampers as they are. Attached dampers are named in ``compare.json``.
+- The dampers: both models run the scenario's controller through the same control loop,
+  MR damper model, sensors and noise (:func:`monorail_sim.reduced.run`, the reduced model
+  in closed loop); ``compare.json`` names the controller and each run's damper energy.
 """
 
 from __future__ import annotations
@@ -241,9 +241,11 @@ def compare(scenario, out: Path | None = None, duration: float | None = None) ->
         "window_note": "until the front guide tires reach the route's end (Lx1 + Lx4 ahead "
                        "of the car body's COG)",
         "full": {"status": full.status, "wall_time_s": wall_full,
-                 "controller": sc.controller.name, "dampers": full.meta.get("dampers")},
+                 "controller": sc.controller.name, "dampers": full.meta.get("dampers"),
+                 "damper_energy_j": _damper_energy(full)},
         "reduced": {"status": red.status, "wall_time_s": wall_red,
-                    "damper_forces": "zero"},
+                    "controller": sc.controller.name, "dampers": red.meta.get("dampers"),
+                    "damper_energy_j": _damper_energy(red)},
         "reference": {"vertical": "deviation from the straight-track equilibrium height",
                       "height": dict(red.meta["nominal_height"])},
         "normalisation": "nrmse = RMS(full - reduced) / RMS(full); nrmse_ptp = "
@@ -348,3 +350,11 @@ def bench_reduced(scenario, repeats: int = 3) -> dict:
         "steps_per_s": steps / walls[best], "real_time_factor": simulated / walls[best],
         "repeats": repeats,
     }
+
+
+def _damper_energy(result) -> dict[str, float]:
+    """Electrical energy of each damper over the whole run [J] (eq. 5.1)."""
+    from monorail_sim.metrics import stats
+
+    return {n.split("/")[1]: float(stats.integrate(result.time, result[n]))
+            for n in result.names if n.startswith("damper/") and n.endswith("/power")}

@@ -15,7 +15,8 @@ from monorail_sim.scenario import loads
 def _scenario(wind_speed: float, model: str = "full"):
     text = (f"name: w\nspeed: 15.0\nmodel: {model}\ntrack:\n  segments:\n"
             f"    - {{type: straight, length: 200}}\n"
-            f"wind: {{speed: {wind_speed}, direction_deg: 90}}\nsettle: 1.0\n")
+            f"wind: {{speed: {wind_speed}, direction_deg: 90}}\n"
+            + ("settle: 1.0\n" if model == "full" else ""))  # the reduced model needs none
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return loads(text, "w.yaml")
