@@ -24,10 +24,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from monorail_sim.track.alignment import ProjectionError
+from monorail_sim import contact as contact_sensor
 from monorail_sim.vehicle import names
 
 BODIES = (names.CAR_BODY,) + names.BOGIES
@@ -36,8 +36,6 @@ MOTION_UNITS = ("m", "m", "m", "rad", "rad", "rad")
 TIRE_QUANTITIES = (("normal_force", "N"), ("longitudinal_force", "N"), ("lateral_force", "N"),
                    ("aligning_moment", "N m"), ("deflection", "m"), ("slip_angle", "rad"),
                    ("slip_ratio", "-"), ("contact", "-"))
-# rows of the contact plugin's sensor block for TIRE_QUANTITIES (guideway_contact.h)
-TIRE_BLOCKS = (0, 1, 2, 3, 4, 5, 6, 7)
 DAMPER_QUANTITIES = (("stroke", "m"), ("velocity", "m/s"), ("force", "N"),
                      ("voltage_command", "V"), ("voltage", "V"), ("power", "W"))
 
@@ -141,7 +139,8 @@ class Channels:
         contact = m.sensor("guideway")
         nt = len(tire_names)
         self.tire_cols = int(contact.adr[0]) + np.array(
-            [b * nt + i for b in TIRE_BLOCKS for i in range(nt)])
+            [contact_sensor.sensor_block(q) * nt + i for q, _ in TIRE_QUANTITIES
+             for i in range(nt)])
         self.susp_cols = np.array(
             [m.sensor(f"suspension/{e}").adr[0] + k for q in (0, 6) for e in element_names
              for k in range(q, q + 3)])
@@ -149,7 +148,8 @@ class Channels:
         # Newton starts of the bodies' projections: the stations of their running tires
         running = [[i for i, w in enumerate(tire_names) if w.startswith(f"{b}/run")]
                    for b in names.BOGIES]
-        self.guess_cols = [int(contact.adr[0]) + 8 * nt + np.array(r) for r in running]
+        station = contact_sensor.sensor_block("station") * nt
+        self.guess_cols = [int(contact.adr[0]) + station + np.array(r) for r in running]
         drive = m.sensor("drive")
         self.drive_cols = int(drive.adr[0]) + np.arange(2)
         out, units = [], []

@@ -26,6 +26,28 @@ RUNNING, GUIDE, STABILIZING = 0, 1, 2
 # Columns of the per-tire frame array: contact point, normal, rolling direction, lateral.
 P, N, X, Y = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)
 
+#: The ``monorail.guideway_contact`` plugin's sensor: one block of n values (one per tire)
+#: per name, in this order, then one status value (-1, or the first tire that left the
+#: guideway). The one table of its layout (``plugins/src/guideway_contact.h`` writes it;
+#: the loop and the recorded channels read it through :func:`sensor_block`).
+SENSOR_BLOCKS = (
+    "normal_force", "longitudinal_force", "lateral_force", "aligning_moment", "deflection",
+    "slip_angle", "slip_ratio", "contact", "station", "deflection_rate", "v_lat", "v_long",
+    "v_roll") + tuple(f"{part}_{axis}" for part in ("point", "normal", "rolling", "lateral")
+                      for axis in "xyz")
+#: Index of the first block of the contact frame (point, normal, rolling, lateral: 3 each).
+FRAME_BLOCK = SENSOR_BLOCKS.index("point_x")
+
+
+def sensor_block(name: str) -> int:
+    """Index of a quantity's block in the contact plugin's sensor (``SENSOR_BLOCKS``)."""
+    return SENSOR_BLOCKS.index(name)
+
+
+def sensor_size(n_tires: int) -> int:
+    """Values in the contact plugin's sensor for ``n_tires`` tires (the blocks, a status)."""
+    return len(SENSOR_BLOCKS) * n_tires + 1
+
 
 def contact_reference(alignment, roughness, xipos, xmat, cvel, subtree_com, rootid, tires,
                       s_guess=None):

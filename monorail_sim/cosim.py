@@ -34,7 +34,7 @@ from monorail_sim.control.design import vehicle_design
 from monorail_sim.channels import Channels, body_motion
 from monorail_sim.model import DivergenceError
 from monorail_sim.result import ChannelBuffer, Poses, RunResult
-from monorail_sim.suspension import Suspension
+from monorail_sim.suspension import SuspensionElements
 from monorail_sim.tireset import GROUPS, TireSet
 from monorail_sim.track import guideway_file
 from monorail_sim.track import kernels as track_kernels
@@ -60,8 +60,6 @@ MOTION_CHECK = 0.05
 # Steps of one mujoco.rollout block while an open-loop controller's run settles.
 SETTLE_BLOCK = 500
 BODIES = (names.CAR_BODY,) + names.BOGIES
-# Blocks of n tire values in the contact plugin's sensor (plugins/src/guideway_contact.h).
-CONTACT_BLOCKS = 25
 
 
 def _run_out(last, speed: float):
@@ -145,7 +143,7 @@ class CoSimulation:
                                  dampers=self._damper_setup())
         self.model.opt.timestep = self.dt
         self.data = mujoco.MjData(self.model)
-        self.suspension = Suspension.build(self.model, self.params)
+        self.suspension = SuspensionElements.build(self.model, self.params)
         self.stop_requested = False
         self._setup_control()
         self._allocate()
@@ -242,27 +240,35 @@ class CoSimulation:
         m, d, n = self.model, self.data, self.tires.n
         sensor = m.sensor(CONTACT_INSTANCE)
         adr = int(m.sensor_adr[sensor.id])
-        block = d.sensordata[adr:adr + CONTACT_BLOCKS * n].reshape(CONTACT_BLOCKS, n)
-        self._contact_status = adr + CONTACT_BLOCKS * n
-        self._force = {k: block[i] for i, k in enumerate(("Fn", "Fx", "Fy", "Mz"))}
-        self._kin = {"delta": block[4], "delta_rate": block[9], "v_lat": block[10],
-                     "v_long": block[11], "v_roll": block[12]}
-        self._station = block[8]  # alignment (run-in) stations
-        self._frame = block[13:25].T
-        self._contact = block[7]
+        if int(sensor.dim[0]) != contact.sensor_size(n):
+            raise RuntimeError(f"the contact plugin's sensor has {int(sensor.dim[0])} values,"
+                               f" monorail_sim.contact.SENSOR_BLOCKS expects "
+                               f"{contact.sensor_size(n)}: library and package disagree")
+        nb = len(contact.SENSOR_BLOCKS)
+        block = d.sensordata[adr:adr + nb * n].reshape(nb, n)
+        at = {q: block[contact.sensor_block(q)] for q in contact.SENSOR_BLOCKS}
+        self._contact_status = adr + nb * n
+        self._force = {k: at[q] for k, q in (("Fn", "normal_force"), ("Fx", "longitudinal_force"),
+                                             ("Fy", "lateral_force"),
+                                             ("Mz", "aligning_moment"))}
+        self._kin = {"delta": at["deflection"], "delta_rate": at["deflection_rate"],
+                     "v_lat": at["v_lat"], "v_long": at["v_long"], "v_roll": at["v_roll"]}
+        self._station = at["station"]  # alignment (run-in) stations
+        self._frame = block[contact.FRAME_BLOCK:contact.FRAME_BLOCK + 12].T
+        self._contact = at["contact"]
         sadr = int(m.plugin_stateadr[m.sensor_plugin[sensor.id]])
         state = d.plugin_state[sadr:sadr + 4 * n].reshape(n, 4)
         self._newton_start = state[:, 2]
-        self._slip = {"u_lat": state[:, 0], "u_long": state[:, 1], "alpha": block[5],
-                      "kappa": block[6]}
+        self._slip = {"u_lat": state[:, 0], "u_long": state[:, 1], "alpha": at["slip_angle"],
+                      "kappa": at["slip_ratio"]}
         sp = self.suspension
         first = int(sp.sensor_adr[0])
         if not np.array_equal(sp.sensor_adr, first + 9 * np.arange(len(sp.names))):
             raise RuntimeError("the bushing sensors are expected one after the other")
         susp = d.sensordata[first:first + 9 * len(sp.names)].reshape(-1, 9)
         self._susp = {"deflection": susp[:, 0:3], "rate": susp[:, 3:6], "force": susp[:, 6:9]}
-        self._delta_columns = adr + 4 * n + np.arange(n)
-        self._station_columns = adr + 8 * n + np.arange(n)
+        self._delta_columns = adr + contact.sensor_block("deflection") * n + np.arange(n)
+        self._station_columns = adr + contact.sensor_block("station") * n + np.arange(n)
         self._state_slices = _state_slices(m)
         self._max_delta = np.empty(n)  # a tire's radius: the most it can be compressed
         for group, rows in self.tires.slices.items():

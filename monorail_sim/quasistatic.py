@@ -359,7 +359,7 @@ class _Planar:
         # so the guide tires push the bogie's guide level inward
         chord = 0.5 * g.Lx4**2 * curvature
         self.face = self.face - np.where(group == 1, side * chord, 0.0)
-        # bushings per bogie (layout.attachment_sites, suspension.Suspension.build): air
+        # bushings per bogie (layout.attachment_sites, suspension.SuspensionElements.build): air
         # springs outer and inner, then the lateral air suspension. The air springs act
         # at their midpoint in the suspension plane: a shear force applied at end sites
         # air_spring_height apart would add a couple h F_shear that no element carries.

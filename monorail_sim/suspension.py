@@ -93,7 +93,7 @@ def rest_vectors(model: mujoco.MjModel, element_names) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class Suspension:
+class SuspensionElements:
     """All body-bogie force elements of the vehicle, as arrays.
 
     Attributes
@@ -124,7 +124,7 @@ class Suspension:
     sensor_adr: np.ndarray
 
     @classmethod
-    def build(cls, model: mujoco.MjModel, params) -> "Suspension":
+    def build(cls, model: mujoco.MjModel, params) -> "SuspensionElements":
         """Read the elements' sites and sensors from the model, constants from the parameters."""
         rows = elements(params, -float(model.opt.gravity[2]))
         element_names = tuple(r.name for r in rows)

@@ -40,6 +40,8 @@ class GuidewayContact {
   // normal_force, longitudinal_force, lateral_force, aligning_moment, deflection,
   // slip_angle, slip_ratio, contact, station, deflection_rate, v_lat, v_long, v_roll,
   // then the contact frame: point, normal, rolling and lateral direction (3 each).
+  // Python reads them by name from monorail_sim/contact.py SENSOR_BLOCKS (the one table;
+  // the co-simulation checks the sensor's size against it at set-up).
   static constexpr int kBlocks = 25;
   static constexpr int kStatesPerTire = 4;  // u_lat, u_long, station, node (Newton start)
 
