@@ -3,7 +3,7 @@
 The figures of Table 5.2-5.4 and Fig. 5.11. The quarter car's channels are displacements
 from static equilibrium, so ``sprung/acceleration`` is already the dynamic vertical
 acceleration and ``tire/dynamic_force`` the tire force less the static load. Its one damper
-is named ``quarter_car`` (``monorail_sim.quarter_loop``); per-damper and per-tire metrics
+is named ``quarter_car`` (``monorail_sim.quarter_car.loop``); per-damper and per-tire metrics
 use that key.
 
 - ``dlc`` (Table 5.2, [Mucka 2017]): std(``tire/dynamic_force``) / ((m_s + m_u) g), the
@@ -35,7 +35,7 @@ def static_tire_load(params=None) -> float:
         Plant parameters; the shipped ``params/quarter_car.yaml`` (Table 5.1) by default.
     """
     if params is None:
-        from monorail_sim.reduced.quarter_car import load_quarter_car
+        from monorail_sim.quarter_car.params import load_quarter_car
 
         params = load_quarter_car()
     return (params.sprung_mass + params.unsprung_mass) * GRAVITY
