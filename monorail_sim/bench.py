@@ -20,7 +20,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from monorail_sim.cosim import CoSimulation
+from monorail_sim.full.cosim import CoSimulation
 from monorail_sim.vehicle.mjcf import build_model
 
 
@@ -91,7 +91,7 @@ import json, sys, warnings
 from pathlib import Path
 warnings.simplefilter("ignore")
 from monorail_sim import scenario
-from monorail_sim import cosim
+from monorail_sim.full import cosim
 from monorail_sim.run import run_scenario
 first = []
 place = cosim.CoSimulation._place

@@ -215,7 +215,7 @@ def compare(scenario, out: Path | None = None, duration: float | None = None) ->
         If the full model diverges (its ``result`` holds what it computed).
     """
     from monorail_sim import reduced
-    from monorail_sim.cosim import CoSimulation
+    from monorail_sim.full.cosim import CoSimulation
 
     sc = _load(scenario)
     t0 = time.perf_counter()

@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from monorail_sim import scenario as scenario_api
-from monorail_sim.cosim import CoSimulation
+from monorail_sim.full.cosim import CoSimulation
 from monorail_sim.vehicle import mjcf
 
 # Length of the visual beam segments drawn along a guideway [m].

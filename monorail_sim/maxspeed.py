@@ -73,7 +73,7 @@ def route_yaml(radius: float, cant: float, speed: float, preload: float,
 def loses_contact(radius: float, cant: float, speed: float, preload: float,
                   transition: float) -> bool:
     """True if a stabilizing tire loses its load while its bogie is on the circle."""
-    from monorail_sim.cosim import CoSimulation, DivergenceError
+    from monorail_sim.full.cosim import CoSimulation, DivergenceError
     from monorail_sim.scenario import loads
 
     with warnings.catch_warnings():

@@ -1,7 +1,7 @@
 """The one protocol of the vehicle models: build from a scenario, run, return a RunResult.
 
 Three models implement it, one folder each: the full 38-DOF MuJoCo vehicle
-(:class:`monorail_sim.cosim.CoSimulation`), the 15-DOF reduced model
+(:class:`monorail_sim.full.cosim.CoSimulation`), the 15-DOF reduced model
 (:class:`monorail_sim.reduced.vehicle.ReducedVehicle`) and the quarter car
 (:class:`monorail_sim.quarter_car.loop.QuarterCarRig`). Each is built from the scenario,
 the run's :class:`~monorail_sim.world.World` (parameters, dampers, guideway: built once per

@@ -10,7 +10,7 @@ from monorail_sim.world import World
 
 #: ``model`` -> (module, class) of its implementation, one folder each.
 MODELS = {
-    "full": ("monorail_sim.cosim", "CoSimulation"),
+    "full": ("monorail_sim.full.cosim", "CoSimulation"),
     "reduced": ("monorail_sim.reduced.vehicle", "ReducedVehicle"),
     "quarter_car": ("monorail_sim.quarter_car.loop", "QuarterCarRig"),
 }

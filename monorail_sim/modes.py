@@ -56,7 +56,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from monorail_sim.cosim import BODIES, CoSimulation
+from monorail_sim.full.cosim import BODIES, CoSimulation
 from monorail_sim.reduced import DOF_NAMES, MOTIONS, ReducedModel
 from monorail_sim.scenario import override
 

@@ -226,7 +226,7 @@ def test_voltages_within_range_and_states_logged(class_b, blf_class_c):
 
 
 def _vehicle(duration=None):
-    from monorail_sim.cosim import CoSimulation
+    from monorail_sim.full.cosim import CoSimulation
     from monorail_sim.scenario import load, override
 
     with warnings.catch_warnings():
@@ -327,7 +327,7 @@ def test_internal_values_copy_the_named_states_in_order():
     array; it must hold exactly what internal_state names, in its order."""
 
     from monorail_sim import scenario as scenario_api
-    from monorail_sim.cosim import CoSimulation
+    from monorail_sim.full.cosim import CoSimulation
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from monorail_sim import contact
-from monorail_sim.cosim import CoSimulation
+from monorail_sim.full.cosim import CoSimulation
 from monorail_sim.scenario import loads, override
 from monorail_sim.track.roughness import SURFACES, RoughnessTable
 

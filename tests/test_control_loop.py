@@ -10,7 +10,7 @@ import pytest
 
 from monorail_sim.control import Controller, Measurements
 from monorail_sim import registry
-from monorail_sim.cosim import CoSimulation
+from monorail_sim.full.cosim import CoSimulation
 from monorail_sim.scenario import loads
 from monorail_sim.vehicle import names
 
@@ -110,7 +110,7 @@ def test_nan_voltage_stops_the_run_naming_the_controller(ramp):
     """A NaN command never reaches the dampers (MuJoCo would zero every control and the
     plugin would drive 0 V): the run ends at that sample, naming the controller, and keeps
     what came before."""
-    from monorail_sim.cosim import DivergenceError
+    from monorail_sim.full.cosim import DivergenceError
 
     class Broken(_Ramp):
         def step(self, meas):

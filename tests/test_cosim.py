@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from monorail_sim.cosim import CoSimulation, DivergenceError, Switches
+from monorail_sim.full.cosim import CoSimulation, DivergenceError, Switches
 from monorail_sim.scenario import loads
 from monorail_sim.vehicle import names
 from monorail_sim.vehicle.params import load_params

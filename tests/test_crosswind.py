@@ -156,7 +156,7 @@ def test_the_first_uncovered_yaw_angle_is_kept_in_the_state(track):
 
 
 def test_the_co_simulation_warns_once_about_table_coverage():
-    from monorail_sim.cosim import CoSimulation
+    from monorail_sim.full.cosim import CoSimulation
     from monorail_sim.scenario import loads
 
     with warnings.catch_warnings():

@@ -92,7 +92,7 @@ def guideway(tmp_path):
 def _contact_model(path):
     import warnings
 
-    from monorail_sim.cosim import CoSimulation
+    from monorail_sim.full.cosim import CoSimulation
     from monorail_sim.scenario import loads
     from monorail_sim.vehicle.mjcf import build_mjcf
 

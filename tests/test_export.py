@@ -59,7 +59,7 @@ def test_exported_scene_rides_in_plain_mujoco(exported, tmp_path):
     path = np.array(ride["path"])
     assert path[-1, 0] - path[0, 0] > 70.0  # it rolls on, at about 15 m/s
     # the guideway of the file: the co-simulation's alignment with its run-in
-    from monorail_sim.cosim import RUN_IN_MARGIN, _run_out
+    from monorail_sim.full.cosim import RUN_IN_MARGIN, _run_out
     from types import SimpleNamespace
 
     run_in = float(sc.speed) * float(sc.settle) + RUN_IN_MARGIN

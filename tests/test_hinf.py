@@ -239,7 +239,7 @@ def test_measurement_vector_removes_gravity():
 
 
 def run_r200(params, duration):
-    from monorail_sim.cosim import CoSimulation
+    from monorail_sim.full.cosim import CoSimulation
     from monorail_sim.scenario import load, override
 
     with warnings.catch_warnings():

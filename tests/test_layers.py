@@ -31,7 +31,7 @@ LAYERS = (
     ("control", ("monorail_sim.control",)),
     ("scenario", ("monorail_sim.scenario",)),
     ("metrics", ("monorail_sim.metrics",)),
-    ("models", ("monorail_sim.model", "monorail_sim.cosim", "monorail_sim.channels",
+    ("models", ("monorail_sim.model", "monorail_sim.full",
                 "monorail_sim.reduced", "monorail_sim.quarter_car", "monorail_sim.export",
                 "monorail_sim.modes", "monorail_sim.quasistatic", "monorail_sim.models")),
     ("controllers", ("controllers",)),
@@ -158,7 +158,7 @@ def test_the_core_names_no_controller():
 def test_a_planted_upward_import_is_found(tmp_path, monkeypatch):
     # the check itself: a parameter module importing the co-simulation is caught
     fake = tmp_path / "fake.py"
-    fake.write_text("from monorail_sim.cosim import CoSimulation\n")
+    fake.write_text("from monorail_sim.full.cosim import CoSimulation\n")
     monkeypatch.setitem(MODULES, "monorail_sim.vehicle.fake", fake)
-    assert imports("monorail_sim.vehicle.fake") == {"monorail_sim.cosim"}
-    assert layer("monorail_sim.cosim") > layer("monorail_sim.vehicle.fake")
+    assert imports("monorail_sim.vehicle.fake") == {"monorail_sim.full.cosim"}
+    assert layer("monorail_sim.full.cosim") > layer("monorail_sim.vehicle.fake")

@@ -365,7 +365,7 @@ def test_quarter_car_names_are_the_q_rows():
 
 @pytest.fixture(scope="module")
 def full_run():
-    from monorail_sim.cosim import CoSimulation
+    from monorail_sim.full.cosim import CoSimulation
     from monorail_sim.scenario import load
     from monorail_sim.track.guideway import Guideway
     root = Path(__file__).resolve().parents[1]

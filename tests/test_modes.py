@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from monorail_sim import scenario
-from monorail_sim.cosim import CoSimulation
+from monorail_sim.full.cosim import CoSimulation
 from monorail_sim.modes import (
     clusters,
     format_modes,

@@ -198,7 +198,7 @@ def test_vehicle_local_models_are_apparent_mass_and_point_stiffness():
 
 
 def run_vehicle(duration):
-    from monorail_sim.cosim import CoSimulation
+    from monorail_sim.full.cosim import CoSimulation
     from monorail_sim.scenario import load, override
 
     with warnings.catch_warnings():

@@ -191,7 +191,7 @@ def test_cli_region_is_checked_like_the_scenario_field(tmp_path):
 
 def test_the_route_models_refuse_a_quarter_car_scenario():
     from monorail_sim import reduced
-    from monorail_sim.cosim import CoSimulation
+    from monorail_sim.full.cosim import CoSimulation
 
     sc = loads(RIG.read_text(), str(RIG))
     for make, what in ((CoSimulation, "the full model"), (reduced.run, "the reduced model")):

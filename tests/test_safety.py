@@ -37,7 +37,7 @@ def test_static_running_load_by_the_lever_rule():
 def tilted():
     # at 3 m/s on a 2 % cant of radius 20 km the vehicle stands statically tilted: the
     # unbalanced acceleration is V^2/R cos(theta) - g sin(theta) = -0.196 m/s^2
-    from monorail_sim.cosim import CoSimulation
+    from monorail_sim.full.cosim import CoSimulation
     from monorail_sim.scenario import loads
     from monorail_sim.track.guideway import Guideway
 

@@ -221,7 +221,7 @@ def test_design_without_geometry_is_refused():
 
 # ---- skyhook on the full vehicle -----------------------------------------------------
 def run_vehicle(duration, params=None):
-    from monorail_sim.cosim import CoSimulation
+    from monorail_sim.full.cosim import CoSimulation
     from monorail_sim.scenario import load, override
 
     with warnings.catch_warnings():

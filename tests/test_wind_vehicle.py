@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from monorail_sim import reduced
-from monorail_sim.cosim import CoSimulation
+from monorail_sim.full.cosim import CoSimulation
 from monorail_sim.scenario import loads
 
 

@@ -36,7 +36,7 @@ from monorail_sim.reduced.model import DOF_NAMES, ReducedModel, accelerometer_ro
 from monorail_sim.reduced.simulate import ReducedSimulation
 from monorail_sim.vehicle import names
 
-# Damper channels, as the full vehicle records them (monorail_sim.channels).
+# Damper channels, as the full vehicle records them (monorail_sim.full.channels).
 _DAMPER_UNITS = {"force": "N", "voltage_command": "V", "voltage": "V", "power": "W"}
 
 

@@ -31,7 +31,7 @@ from monorail_sim import contact, drive, registry
 from monorail_sim.dampers import actuator as damper_actuator
 from monorail_sim.control import ControlError, ControlLoop
 from monorail_sim.control.design import vehicle_design
-from monorail_sim.channels import Channels, body_motion
+from monorail_sim.full.channels import Channels, body_motion
 from monorail_sim.model import DivergenceError
 from monorail_sim.result import ChannelBuffer, Poses, RunResult
 from monorail_sim.suspension import SuspensionElements
