@@ -77,7 +77,7 @@ def loses_contact(radius: float, cant: float, speed: float, preload: float,
     The run stops at the first such sample (:class:`_ContactWatch`): what comes after it
     cannot change the answer.
     """
-    from monorail_sim.cosim import CoSimulation, DivergenceError
+    from monorail_sim.full.cosim import CoSimulation, DivergenceError
     from monorail_sim.scenario import loads
 
     with warnings.catch_warnings():
