@@ -121,7 +121,6 @@ MuJoCo has computed an acceleration) and the loops initialise again on the secon
 
 from __future__ import annotations
 
-import ctypes
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
@@ -129,6 +128,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from scipy.linalg import expm
 
+from controllers.kernels import library
 from monorail_sim.control import Controller, Design, Measurements
 
 
@@ -288,23 +288,6 @@ def filter_rate(stroke: float, stroke_rate: float, params: BLFParams) -> tuple[f
     return _filter_rate(float(stroke), float(stroke_rate), p.epsilon, p.K1, p.m1, p.m2)
 
 
-def _kernel():
-    """The compiled sample of every loop (``plugins/src/blf.cc``: the same arithmetic as
-    the equations of the module docstring, operation for operation), loaded once."""
-    global _STEP
-    if _STEP is None:
-        from monorail_plugins import load
-
-        fn = load().monorail_blf_step
-        fn.restype = ctypes.c_int
-        fn.argtypes = [ctypes.c_int] * 4 + [ctypes.c_void_p] * 17
-        _STEP = fn
-    return _STEP
-
-
-_STEP = None
-
-
 @dataclass(frozen=True)
 class Loop:
     """What one damper's loop is designed on.
@@ -459,17 +442,23 @@ class BLF(Controller):
         self._log = np.zeros(n * (len(ESTIMATES) + len(STATES)) + 1)
         self.samples = 0
         self._log_rows()
+        self._bind_kernel()
+        self._first_zero = False
+        self._keys = [f"{lp.name}/{k}" for lp in loops for k, _ in ESTIMATES + STATES]
+        self._keys.append("samples")
+
+    def _bind_kernel(self) -> None:
+        """The compiled sample's operands (``plugins/src/blf.cc``: the same arithmetic as
+        the equations of the module docstring, operation for operation)."""
         arrays = (self._inputs[0], self._inputs[1], self._inputs[2], self.c, self.est,
                   self.lo, self.hi, self.gain, self.q, self.Ad, self.Bd, self.cq, self.st,
                   self.cnt, self.v_out, self.mass, self._log)
         for arr in arrays:
             if not arr.flags.c_contiguous:
                 raise RuntimeError("BLF: the kernel's arrays must be C-contiguous")
-        self._args = (n, len(ESTIMATES), N) + tuple(arr.ctypes.data for arr in arrays)
-        self._kernel = _kernel()
-        self._first_zero = False
-        self._keys = [f"{lp.name}/{k}" for lp in loops for k, _ in ESTIMATES + STATES]
-        self._keys.append("samples")
+        n, ne = self.est.shape
+        self._args = (n, ne, self.q.shape[2]) + tuple(arr.ctypes.data for arr in arrays)
+        self._kernel = library().monorail_blf_step
 
     def step(self, meas: Measurements) -> np.ndarray:
         """Voltages of this sample [V], each in [0, V_max].

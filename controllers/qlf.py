@@ -90,11 +90,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controllers.kernels import library
 from monorail_sim.control import Controller, Design, Measurements
 from controllers.skyhook import (
     BodyMotionEstimator,
     FilterBank,
-    _kernels,
     check_corners,
     check_sample_time,
 )
@@ -295,17 +295,21 @@ class QLF(Controller):
         self.clipped = np.zeros(n)
         # this sample's strokes and rates, and the compiled sample's operands
         self._strokes = np.zeros((2, n))
-        est = self.estimator
+        self._bind_kernel()
+        self._keys = ([(f"{d}/{k}", k, i) for i, d in enumerate(design.damper_names)
+                       for k in (*_NAMES, *OTHER_STATES)])
+        self._flat_keys = [key for key, _, _ in self._keys]
+        self._log = np.zeros((n, len(_NAMES) + len(OTHER_STATES)))
+
+    def _bind_kernel(self) -> None:
+        """The compiled sample's operands (``plugins/src/filters.cc``): its arrays."""
+        p, est = self.params, self.estimator
         self._args = _step_args(
             est.position, est.velocity, est.acceleration, self._strokes[0], self._strokes[1],
             self._fy_view, p.alpha, self.T, self.a0, self.design.v_max, p.zeta_gain,
             p.tracking_gain > 0.0, self.identify, self.forget, self.P0, self.K, self.gain,
             self.initial, self.lo, self.hi, self.est, self.P, self.z, self.zeta, self._rho,
             self.voltage, self.r, self.clipped)
-        self._keys = ([(f"{d}/{k}", k, i) for i, d in enumerate(design.damper_names)
-                       for k in (*_NAMES, *OTHER_STATES)])
-        self._flat_keys = [key for key, _, _ in self._keys]
-        self._log = np.zeros((n, len(_NAMES) + len(OTHER_STATES)))
 
     # ---- one sample -----------------------------------------------------------------
     def step(self, meas: Measurements) -> np.ndarray:
@@ -321,7 +325,7 @@ class QLF(Controller):
         bank = self.bank
         bank.update(self._bank_flat)
         bank.output(4, self._fy)
-        if _kernels().monorail_qlf_step(*self._args) != 0:
+        if library().monorail_qlf_step(*self._args) != 0:
             raise RuntimeError("qlf: the identifier is larger than the kernel's")
         return self.voltage.copy()
 
@@ -364,5 +368,5 @@ def _qlf_step(x, xd, Fa, S, Sd, Fy, alpha, T, a0, v_max, lam, track, identify, f
     args = _step_args(x, xd, Fa, S, Sd, Fy, alpha, T, a0, v_max, lam, track, identify, forget,
                       P0, K, gain, initial, lo, hi, est, P, z, zeta, rho, voltage, r_out,
                       clipped)
-    if _kernels().monorail_qlf_step(*args) != 0:
+    if library().monorail_qlf_step(*args) != 0:
         raise RuntimeError("qlf: the identifier is larger than the kernel's")

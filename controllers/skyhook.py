@@ -37,13 +37,13 @@ transitions, the vertical ones stay at 0.007-0.010 m/s RMS throughout (they corr
 
 from __future__ import annotations
 
-import ctypes
 import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
 
+from controllers.kernels import library
 from monorail_sim.control import Controller, Design, Measurements
 from monorail_sim.dampers import lugre, nominal_parameters
 from monorail_sim.vehicle import names
@@ -130,12 +130,16 @@ class FilterBank:
         self.Ad, self.B, self.C = (np.ascontiguousarray(m)
                                    for m in motion_filter(highpass, lowpass, dt))
         self.x = np.zeros((n, 5))
-        # the compiled step's operands (plugins/src/filters.cc): the bank's own arrays
-        self._step_args = (n, self.x.ctypes.data, self.Ad.ctypes.data, self.B.ctypes.data)
+        self._bind_kernel()
         self._started = bool(from_rest)
         self._from_rest = bool(from_rest)
         # steady state for a constant input: x = (I - Ad)^-1 Bd u
         self._steady = np.linalg.solve(np.eye(5) - self.Ad, self.B)
+
+    def _bind_kernel(self) -> None:
+        """The compiled step's operands (``plugins/src/filters.cc``): the bank's arrays."""
+        self._step_args = (self.x.shape[0], self.x.ctypes.data, self.Ad.ctypes.data,
+                           self.B.ctypes.data)
 
     def reset(self) -> None:
         """Forget the inputs (the next one is taken as held since ever)."""
@@ -147,40 +151,14 @@ class FilterBank:
         if not self._started:  # no start-up transient: as if u had always been there
             np.multiply(u[:, None], self._steady[None, :], out=self.x)
             self._started = True
-        _kernels().monorail_bank_step(*self._step_args, _pointer(u, self.x.shape[0]))
+        library().monorail_bank_step(*self._step_args, _pointer(u, self.x.shape[0]))
 
     def output(self, k: int, out: np.ndarray | None = None) -> np.ndarray:
         """Output y_k = s^k x4 of every signal (:func:`motion_filter`)."""
         out = np.zeros(self.x.shape[0]) if out is None else out
-        _kernels().monorail_bank_output(self.x.shape[0], self.x.ctypes.data,
+        library().monorail_bank_output(self.x.shape[0], self.x.ctypes.data,
                                         self.C[k].ctypes.data, _pointer(out, out.size, True))
         return out
-
-
-def _kernels() -> ctypes.CDLL:
-    """The compiled filter-bank and QLF kernels (``plugins/src/filters.cc``), their
-    argument types set once."""
-    global _LIB
-    if _LIB is None:
-        from monorail_plugins import load
-
-        lib = load()
-        i, d, p = ctypes.c_int, ctypes.c_double, ctypes.c_void_p
-        lib.monorail_bank_step.argtypes = [i, p, p, p, p]
-        lib.monorail_bank_output.argtypes = [i, p, p, p]
-        lib.monorail_bank_combine.argtypes = [i, i, p, p, p, p]
-        lib.monorail_estimator_inputs.argtypes = [i, i, i] + [p] * 7 + [i, d, p]
-        lib.monorail_qlf_step.argtypes = ([i, i, i] + [p] * 7 + [d] * 5 + [i, i, d, d]
-                                          + [p] * 13)
-        lib.monorail_qlf_step.restype = i
-        for f in (lib.monorail_bank_step, lib.monorail_bank_output,
-                  lib.monorail_bank_combine, lib.monorail_estimator_inputs):
-            f.restype = None
-        _LIB = lib
-    return _LIB
-
-
-_LIB = None
 
 
 def _pointer(a: np.ndarray, size: int, writable: bool = False) -> int:
@@ -325,11 +303,15 @@ class BodyMotionEstimator:
         self.position = np.zeros(nd)
         self.velocity = np.zeros(nd)
         self.acceleration = np.zeros(nd)
-        # this sample's readings, and the compiled kernels' operands (all fixed arrays)
+        # this sample's readings, in a buffer of the kernels' (all fixed arrays)
         self._reading = np.zeros(na + 2 * nd)
-        r, bank = self._reading, self._bank
         self._tilt, self._roll = (np.ascontiguousarray(v, dtype=float) for v in (geo.tilt,
                                                                                    geo.roll))
+        self._bind_kernel()
+
+    def _bind_kernel(self) -> None:
+        """The compiled kernels' operands (``plugins/src/filters.cc``): its arrays."""
+        na, nd, r, bank = self.n_channels, self.position.size, self._reading, self._bank
         self._inputs_args = (na, nd, self._u.size, r.ctypes.data, r[na:].ctypes.data,
                              r[na + nd:].ctypes.data, self.gravity.ctypes.data,
                              self._tilt.ctypes.data, self._roll.ctypes.data,
@@ -358,7 +340,7 @@ class BodyMotionEstimator:
             return
         na, nd, r = self.n_channels, self.position.size, self._reading
         r[:na], r[na:na + nd], r[na + nd:] = a, meas.stroke, meas.stroke_rate
-        lib = _kernels()
+        lib = library()
         lib.monorail_estimator_inputs(*self._inputs_args, self._started, self.dt,
                                       self._u.ctypes.data)
         self._started = True
