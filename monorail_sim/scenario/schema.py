@@ -124,36 +124,47 @@ def check_file_name(name: str) -> str:
     return name
 
 
-def _check_plugin(group: str, kind: str, name: str) -> str:
-    installed = registry.names(group)
-    if name not in installed:
-        raise rule_error(f"unknown {kind} {name!r}; installed: {', '.join(installed)}")
-    return name
+class _PluginSpec(StrictModel):
+    """An installed plugin, named by the field ``KEY``, and its ``params``.
+
+    A bare name stands for ``{KEY: name}``; the name must be installed in the entry-point
+    group ``GROUP`` and the parameters finite.
+    """
+
+    KEY: ClassVar[str]
+    GROUP: ClassVar[str]
+    KIND: ClassVar[str]
+
+    @model_validator(mode="before")
+    @classmethod
+    def _shorthand(cls, data: Any) -> Any:
+        return {cls.KEY: data} if isinstance(data, str) else data
+
+    @model_validator(mode="after")
+    def _installed(self) -> _PluginSpec:
+        name = getattr(self, self.KEY)
+        installed = registry.names(self.GROUP)
+        if name not in installed:
+            raise rule_error(f"unknown {self.KIND} {name!r}; installed: {', '.join(installed)}",
+                             (self.KEY,))
+        return self
+
+    @field_validator("params", check_fields=False)
+    @classmethod
+    def _finite(cls, params: dict[str, Any]) -> dict[str, Any]:
+        check_finite(params)
+        return params
 
 
-class TireSpec(StrictModel):
+class TireSpec(_PluginSpec):
     """Tire model of one group: a plugin name and its parameters."""
+
+    KEY, GROUP, KIND = "model", registry.TIRE_MODELS, "tire model"
 
     model: str = quantity("Tire model plugin (entry point `monorail_sim.tire_models`).", "")
     params: dict[str, Any] = quantity(
         "Parameters passed to the tire model, in its own SI units.", "", default_factory=dict
     )
-
-    @model_validator(mode="before")
-    @classmethod
-    def _shorthand(cls, data: Any) -> Any:
-        return {"model": data} if isinstance(data, str) else data
-
-    @field_validator("model")
-    @classmethod
-    def _installed(cls, name: str) -> str:
-        return _check_plugin(registry.TIRE_MODELS, "tire model", name)
-
-    @field_validator("params")
-    @classmethod
-    def _finite(cls, params: dict[str, Any]) -> dict[str, Any]:
-        check_finite(params)
-        return params
 
 
 class TiresSpec(StrictModel):
@@ -176,29 +187,15 @@ class TiresSpec(StrictModel):
     )
 
 
-class ControllerSpec(StrictModel):
+class ControllerSpec(_PluginSpec):
     """Damper controller: an installed plugin and its parameters."""
+
+    KEY, GROUP, KIND = "name", registry.CONTROLLERS, "controller"
 
     name: str = quantity("Controller plugin (entry point `monorail_sim.controllers`).", "")
     params: dict[str, Any] = quantity(
         "Parameters passed to the controller, in its own SI units.", "", default_factory=dict
     )
-
-    @model_validator(mode="before")
-    @classmethod
-    def _shorthand(cls, data: Any) -> Any:
-        return {"name": data} if isinstance(data, str) else data
-
-    @field_validator("name")
-    @classmethod
-    def _installed(cls, name: str) -> str:
-        return _check_plugin(registry.CONTROLLERS, "controller", name)
-
-    @field_validator("params")
-    @classmethod
-    def _finite(cls, params: dict[str, Any]) -> dict[str, Any]:
-        check_finite(params)
-        return params
 
 
 class GustSpec(StrictModel):
