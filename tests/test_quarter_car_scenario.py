@@ -209,3 +209,18 @@ def test_a_parameter_file_of_the_other_model_is_refused_at_validation():
     with pytest.raises(ScenarioError, match="vehicle: not a vehicle parameter file"):
         loads(f"name: v\nspeed: 10.0\nvehicle: {SHIPPED_QUARTER_CAR}\n"
               "track: {segments: [{type: straight, length: 50}]}\n", "v.yaml")
+
+
+def test_a_stop_request_ends_the_rig_after_its_step():
+    # a signal sets stop_requested (monorail_sim.run): the run ends there, keeping the rest
+    from monorail_sim.quarter_car.loop import run_quarter_car
+    from monorail_sim.quarter_car.params import load_quarter_car
+    from monorail_sim.quarter_car.road import iso8608_road
+    from controllers.basic import Passive
+
+    polls = []
+    road = iso8608_road(10.0, 2.0, 0.001, 16e-6, seed=1)
+    result = run_quarter_car(Passive(Passive.Params()), road, design_params=load_quarter_car(),
+                             should_stop=lambda: polls.append(1) or len(polls) >= 500)
+    assert result.status == "interrupted" and "interrupted at t = 0.4990 s" in result.message
+    assert result.time.size == 500 and result.time[-1] == pytest.approx(0.499)

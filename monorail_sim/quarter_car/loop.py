@@ -31,7 +31,7 @@ DAMPER = QUARTER_CAR_DAMPER
 def run_quarter_car(controller: Controller, road, *, design_params=None, plant_params=None,
                     damper_model: str = "lugre", design_damper=None, plant_damper=None,
                     sample_rate: float | None = None, noise: str = "none", seed: int = 0,
-                    attached: bool | None = None) -> RunResult:
+                    attached: bool | None = None, should_stop=None) -> RunResult:
     """Run ``controller`` on the quarter car over ``road``.
 
     Parameters
@@ -56,6 +56,9 @@ def run_quarter_car(controller: Controller, road, *, design_params=None, plant_p
         Noise seed.
     attached : bool, optional
         Damper present; default: the controller class's ``attached``.
+    should_stop : callable, optional
+        Polled after every step; True ends the run there with status ``interrupted``,
+        keeping the samples so far.
 
     Returns
     -------
@@ -120,6 +123,10 @@ def run_quarter_car(controller: Controller, road, *, design_params=None, plant_p
             log[key][k] = value
         if k < n:
             y = sim.step(-force)  # the quarter car takes tension positive
+        if should_stop is not None and k < n and should_stop():
+            status, kept = "interrupted", k + 1
+            message = f"interrupted at t = {k * dt:.4f} s"
+            break
     result = sim.result(meta={"controller": getattr(controller, "name", type(controller).__name__),
                               "dampers": damper_model if attached else "removed",
                               "sample_time": every * dt, "sensor_noise": noise,
@@ -200,7 +207,7 @@ class QuarterCarRig:
 
     def __init__(self, scenario, world, controller) -> None:
         self.scenario, self.world, self.controller = scenario, world, controller
-        self.stop_requested = False  # the run is one call: a signal interrupts it
+        self.stop_requested = False  # set by a signal: the run ends after its step
 
     def run(self, duration: float | None = None, progress=None, record=None) -> RunResult:
         """Run over the scenario's road (the protocol of :mod:`monorail_sim.model`).
@@ -216,7 +223,7 @@ class QuarterCarRig:
                                  damper_model=sc.dampers.model,
                                  design_damper=world.damper_params,
                                  sample_rate=sc.sensors.rate, noise=sc.sensors.noise,
-                                 seed=sc.seed)
+                                 seed=sc.seed, should_stop=lambda: self.stop_requested)
         meta = {**result.meta, "scenario": sc.name, "seed": sc.seed, "controller":
                 sc.controller.name, "road": sc.road.profile, "stages": road.stages,
                 "time_reached": float(result.time[-1]) if result.time.size else 0.0}
