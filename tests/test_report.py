@@ -226,6 +226,30 @@ def test_table_4_1_reductions_are_from_the_uncontrolled_run(tmp_path):
     assert comfort.cell("Vertical (W_k)", "Uncontrolled [m/s^2]").thesis == 0.0085
 
 
+def test_table_4_1_of_the_reduced_model_stands_beside_the_full_models(tmp_path):
+    # chapter 4 tested its controllers on the 15-DOF model first: its runs of the Sec. 4.1
+    # route fill a table of their own, with the same rows and thesis columns
+    sweep = tmp_path / "sec4_1_reduced.yaml"
+    sweep.write_text(f"base: {ROOT / 'scenarios' / 'thesis_sec4_1.yaml'}\n"
+                     "set: {model: reduced, outputs.mcap: false, outputs.rerun: false,"
+                     " metrics.region: [0, 20]}\n"
+                     "duration: 2.0\ngrid:\n  controller.name: [uncontrolled, passive]\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run_sweep(sweep, tmp_path / "runs", workers=2)
+    report = build_report([tmp_path / "runs"], tmp_path / "report")
+    keys = [t.key for t in report.tables]
+    assert "table_4_1_reduced" in keys and "table_4_2_reduced" in keys
+    assert "table_4_1" not in keys  # no full-model run here
+    table = report.table("table_4_1_reduced")
+    assert "reduced 15-DOF model" in table.title
+    m = {name.split("=")[1]: _summary(tmp_path / "runs" / name)["metrics"]
+         for name in ("controller.name=uncontrolled", "controller.name=passive")}
+    ours = m["passive"]["body_vertical_accel_rms"]
+    assert table.cell("z̈11 vertical [m/s^2]", "RMS Passive").ours == ours
+    assert table.cell("z̈11 vertical [m/s^2]", "RMS Passive").thesis == 0.014
+
+
 def test_empty_folder_is_an_error(tmp_path):
     with pytest.raises(ReportError, match=re.escape(f"{tmp_path}: no run found")):
         build_report([tmp_path], tmp_path / "report")
