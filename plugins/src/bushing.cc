@@ -82,7 +82,13 @@ void Bushing::Compute(const mjModel* m, mjData* d, int, int capability_bit) {
     ApplyForce(m, d, bottom_body_, mid, minus, zero);
     PublishSensor(m, d, sensor_, out_, kSensorDim);
   }
-  if (capability_bit & mjPLUGIN_SENSOR) PublishSensor(m, d, sensor_, out_, kSensorDim);
+  if (capability_bit & mjPLUGIN_SENSOR) {
+    if (PassiveSkipped(m)) {
+      mjtNum f[3], mid[3];
+      Evaluate(m, d, out_, f, mid);
+    }
+    PublishSensor(m, d, sensor_, out_, kSensorDim);
+  }
 }
 
 void Bushing::RegisterPlugin() {

@@ -52,6 +52,13 @@ inline void StoreState(const mjModel* m, mjData* d, int instance, const mjtNum* 
   mju_copy(d->plugin_state + m->plugin_stateadr[instance], next, n);
 }
 
+// True when MuJoCo skips the passive forces, and with them the plugins' passive compute
+// (mj_passive with both spring and damper forces disabled): a sensor then computes its
+// outputs itself.
+inline bool PassiveSkipped(const mjModel* m) {
+  return (m->opt.disableflags & mjDSBL_SPRING) && (m->opt.disableflags & mjDSBL_DAMPER);
+}
+
 // Copy a plugin's n outputs into the sensordata of its sensor (none: sensor < 0).
 inline void PublishSensor(const mjModel* m, mjData* d, int sensor, const mjtNum* out, int n) {
   if (sensor >= 0) mju_copy(d->sensordata + m->sensor_adr[sensor], out, n);
