@@ -21,8 +21,9 @@ import yaml
 
 #: Keys of one parameter entry.
 ENTRY_KEYS = ("value", "unit", "source")
-#: Source prefixes of most files (the damper file adds ``literature:``).
-SOURCES = ("thesis", "estimate:")
+#: Source prefixes of most files (the damper file adds ``literature:``); ``calibrated:`` is
+#: what ``monorail-sim calibrate`` writes (the target and its residual).
+SOURCES = ("thesis", "estimate:", "calibrated:")
 # text that YAML 1.1 reads as a string although it looks like a number (1e6, 9.0e5)
 _NUMBER_LIKE = re.compile(r"^[-+]?[0-9.]+[eE][-+]?[0-9]+$")
 

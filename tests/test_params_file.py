@@ -50,7 +50,7 @@ def test_a_good_file_gives_values_sources_and_lines():
     ("12.5", "1e6", "p.yaml:2 group.mass", "write 1.0e+6"),
     ("12.5", ".nan", "p.yaml:2 group.mass", "value must be finite"),
     ('"thesis Table 1"', '"my guess"', "p.yaml:2 group.mass",
-     "source must start with 'thesis' or 'estimate:'"),
+     "source must start with 'thesis', 'estimate:' or 'calibrated:'"),
     ('"estimate: none measured"', '"estimate:  "', "p.yaml:3 group.damping",
      "'estimate:' needs a reason"),
     (", source: \"thesis Table 1\"", "", "p.yaml:2 group.mass.source", "missing key"),
@@ -85,7 +85,7 @@ def test_other_sources_and_error_types():
         pass
 
     text = GOOD.replace('"thesis Table 1"', '"literature: Spencer 1997"')
-    with pytest.raises(ParameterError, match="source must start with 'thesis' or"):
+    with pytest.raises(ParameterError, match="source must start with 'thesis', 'estimate:' or"):
         _read(text)
     values, _ = _read(text, sources=("thesis", "literature:", "estimate:"))
     assert values["group"].mass == 12.5

@@ -26,7 +26,7 @@ from monorail_sim.params_file import ParameterError  # noqa: F401  (raised, re-e
 #: The shipped parameter file.
 DEFAULT_PATH = Path(__file__).resolve().parents[1] / "params" / "mr_damper.yaml"
 
-_SOURCE_PREFIXES = ("thesis", "literature:", "estimate:")
+_SOURCE_PREFIXES = ("thesis", "literature:", "estimate:", "calibrated:")
 
 
 def _q(unit: str, rule: str = "positive", force: bool = False) -> Any:
