@@ -430,6 +430,32 @@ def sweep(sweep_file: Path, out: Path | None, workers: int | None, scheduler: st
               " above); a rerun redoes only them")
 
 
+def _study_options(command):
+    """The options of the study commands: output folder, workers, scheduler, quiet."""
+    for option in reversed((
+            click.option("--out", "out", type=click.Path(path_type=Path), default=None,
+                         help="Study folder (default: runs/<study name>)."),
+            click.option("--workers", type=int, default=None,
+                         help="Local Dask worker processes."),
+            click.option("--scheduler", default=None,
+                         help="Address of an existing Dask scheduler."),
+            click.option("--quiet", is_flag=True, help="No progress lines."))):
+        command = option(command)
+    return command
+
+
+@main.command()
+@click.argument("study_file", type=click.Path(path_type=Path))
+@_study_options
+@click.option("--yes", is_flag=True, help="Start a study of more than 1000 evaluations.")
+def sensitivity(study_file: Path, out: Path | None, workers: int | None,
+                scheduler: str | None, quiet: bool, yes: bool) -> None:
+    """Sensitivity of run metrics to parameters (Morris or Sobol, SALib) on Dask."""
+    from monorail_sim.study import commands
+
+    commands.sensitivity(study_file, out, workers, scheduler, quiet, yes)
+
+
 @main.command()
 @click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--out", "out", type=click.Path(path_type=Path), default=Path("report"),
