@@ -457,6 +457,17 @@ def sensitivity(study_file: Path, out: Path | None, workers: int | None,
 
 
 @main.command()
+@click.argument("study_file", type=click.Path(path_type=Path))
+@_study_options
+def calibrate(study_file: Path, out: Path | None, workers: int | None, scheduler: str | None,
+              quiet: bool) -> None:
+    """Calibrate estimated parameters to reference values (least squares) on Dask."""
+    from monorail_sim.study import commands
+
+    commands.calibrate(study_file, out, workers, scheduler, quiet)
+
+
+@main.command()
 @click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--out", "out", type=click.Path(path_type=Path), default=Path("report"),
               show_default=True, help="Folder for report.md, report.html and figures/.")

@@ -102,3 +102,34 @@ def _indices_text(indices) -> str:
         if note:
             lines.append(f"  ({note})")
     return "\n".join(lines)
+
+
+def calibrate(study_file: Path, out: Path | None, workers: int | None, scheduler: str | None,
+              quiet: bool) -> None:
+    """``monorail-sim calibrate``."""
+    from monorail_sim.folder import FolderError
+    from monorail_sim.study.calibration import load_calibration, run_calibration
+    from monorail_sim.study.evaluate import StudyStopped
+    from monorail_sim.study.schema import StudyError
+
+    _workers(workers, scheduler)
+    cal = _load(load_calibration, study_file)
+    click.echo(f"{study_file}: {len(cal.spec.targets)} targets, {len(cal.names)} free"
+               " parameters; every point the optimiser asks for runs every target", err=True)
+    made = []
+
+    def progress(row: dict, done: int, of: int) -> None:  # batches of unknown number
+        made.append(row)
+        if not quiet:
+            click.echo(f"evaluation {len(made)} (point's {done}/{of}): {row.get('run')}"
+                       f" {row.get('status')}", err=True)
+
+    try:
+        result = run_calibration(cal, out, workers, scheduler, progress)
+    except FolderError as exc:
+        fail(f"--out: {exc}")
+    except (StudyError, StudyStopped) as exc:
+        fail(str(exc))
+    click.echo(result.summary)
+    click.echo(f"{result.evaluations} points in {result.wall_time_s:.1f} s; wrote"
+               f" {result.folder / 'calibration.json'} and calibration.md")

@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import math
 import os
 import time
 import traceback
@@ -166,6 +167,24 @@ def run_job(index: int, name: str, values: dict, scenario, folder: Path, stop_fi
                        str(folder), str(stop_file))
 
 
+def metric_value(row: dict, label: str) -> float:
+    """A metric of an evaluation's row; a per-key metric without a key is its largest
+    value (NaN where the row has none)."""
+    if label in row and row[label] is not None:
+        return number(row[label])
+    keyed = [number(v) for k, v in row.items() if k.startswith(label + "[")]
+    keyed = [v for v in keyed if math.isfinite(v)]
+    return max(keyed) if keyed else math.nan
+
+
+def number(value) -> float:
+    """A cell as a float (NaN for text or None)."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
 class StudyStopped(RuntimeError):
     """SIGINT or SIGTERM stopped the study; its finished evaluations are kept."""
 
@@ -223,10 +242,8 @@ class Runner:
     def run(self, jobs: list) -> list[dict]:
         """Every job's row, in job order; kept ones are not made again.
 
-        Raises
-        ------
-        StudyStopped
-            If a signal stopped the study during the batch (after what was under way ended).
+        A signal during the batch (:attr:`stopped`) lets what is under way end and starts
+        nothing more: the jobs not made have rows ``interrupted``.
         """
         rows: dict[int, dict] = {}
         todo = []
@@ -260,6 +277,4 @@ class Runner:
         for position, job in todo:
             rows.setdefault(position, {"index": job.index, "run": job.name,
                                        "status": "interrupted", "message": "not started"})
-        if self._stop.requested is not None:
-            raise StudyStopped(f"stopped by {self._stop.requested}")
         return [rows[i] for i in range(len(jobs))]

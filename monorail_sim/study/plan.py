@@ -57,7 +57,7 @@ class ParameterSet:
 
     def files(self, folder: Path, planner: Planner) -> dict[str, Path]:
         """Every parameter file of this set: derived ones written into ``folder``."""
-        paths = {f: planner.files[f].path for f in planner.files}
+        paths = {f: planner.source(f) for f in DEFAULT_FILES}
         for field, text in self.texts.items():
             paths[field] = write_derived(folder, STEMS[field], text)
         return paths
@@ -87,12 +87,15 @@ class Planner:
         Scenario changes of every set (``set``, ``duration``).
     label : str
         How a derived entry's source names the study (``sensitivity study r200``).
+    sources : dict, optional
+        Parameter file per scenario field, without a base (default :data:`DEFAULT_FILES`).
     """
 
     def __init__(self, file: str, lines, at: tuple, paths: list[str], base, common: dict,
-                 label: str) -> None:
+                 label: str, sources: dict | None = None) -> None:
         self.file, self.lines, self.at, self.paths = file, lines, at, list(paths)
         self.base, self.common, self.label = base, dict(common), label
+        self._sources = {**DEFAULT_FILES, **(sources or {})}
         self.files: dict[str, ParameterFile] = {}
         self.entries = {}
         for path in self.paths:
@@ -100,13 +103,16 @@ class Planner:
             if field is None:
                 continue
             if field not in self.files:
-                source = file_of(base, field) if base is not None else DEFAULT_FILES[field]
-                self.files[field] = ParameterFile(source, field)
+                self.files[field] = ParameterFile(self.source(field), field)
             try:
                 self.entries[path] = self.files[field].entry(key)
             except UnknownEntry as exc:
                 raise self.error(path, str(exc), key_line=True) from None
         self._scratch = tempfile.TemporaryDirectory(prefix="monorail-study-")
+
+    def source(self, field: str) -> Path:
+        """The parameter file in ``field`` before any change: the base's, or the default."""
+        return file_of(self.base, field) if self.base is not None else self._sources[field]
 
     def error(self, path: str | None, message: str, key_line: bool = False) -> StudyError:
         """An error at the study file's line of parameter ``path`` (the mapping's without)."""

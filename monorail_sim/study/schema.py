@@ -165,6 +165,8 @@ class SensitivitySpec(_Study):
     second_order: bool = quantity("sobol: also the second-order indices S2.", "", False)
     seed: int = quantity("Seed of the sampler and of the bootstrap of the intervals.", "", 0,
                          ge=0)
+    tolerance: float = quantity("max_speed metrics: root tolerance of the speed.", "m/s",
+                                0.02, gt=0, le=0.05)
     parameters: dict[str, Ranged] = quantity(
         "Parameter path (a scenario field, or vehicle.<entry>, dampers.params.<entry>) ->"
         " {range, reason}.", "", min_length=1)

@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from monorail_sim.study import evaluate
+from monorail_sim.study.evaluate import metric_value, number
 from monorail_sim.study.plan import Planner
 from monorail_sim.study.schema import SensitivitySpec, StudyError, metric_label, read, stem
 
@@ -275,25 +276,10 @@ def _jobs(study: Sensitivity, out: Path, stop_file: Path) -> list:
             jobs.append(evaluate.SpeedJob(
                 index, name, pset.values, tuple(study.spec.speed_cases),
                 str(files["vehicle"]), str(files["dampers.params"]), pset.changes,
-                (None,) * len(study.spec.speed_cases), 0.01, str(out / "speeds" / name),
+                (None,) * len(study.spec.speed_cases), study.spec.tolerance,
+                str(out / "speeds" / name),
                 str(stop_file)))
     return jobs
-
-
-def metric_value(row: dict, label: str) -> float:
-    """A metric of a results row; a per-key metric without a key is its largest value."""
-    if label in row and row[label] is not None:
-        return _number(row[label])
-    keyed = [_number(v) for k, v in row.items() if k.startswith(label + "[")]
-    keyed = [v for v in keyed if math.isfinite(v)]
-    return max(keyed) if keyed else math.nan
-
-
-def _number(value) -> float:
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        return math.nan
 
 
 def _results(study: Sensitivity, rows: list[dict]):
@@ -313,7 +299,7 @@ def _results(study: Sensitivity, rows: list[dict]):
                "status": status,
                "diverged": any(r.get("status") == "diverged" for r in mine),
                "message": "; ".join(r.get("message") or "" for r in mine if r.get("message")),
-               "wall_time_s": sum(_number(r.get("wall_time_s")) for r in mine
+               "wall_time_s": sum(number(r.get("wall_time_s")) for r in mine
                                   if r.get("wall_time_s") is not None)}
         table.append(row)
     return pd.DataFrame(table)
