@@ -151,6 +151,15 @@ def test_morris_on_the_reduced_model_finds_what_is_known(tmp_path):
     for name in ("indices.csv", "indices.parquet", "results.csv", "study.json"):
         assert (result.folder / name).is_file()
 
+    # the report's section: a table per metric with its chart; the study's runs are its own
+    from monorail_sim.report import build_report
+
+    report = build_report([result.folder], tmp_path / "report")
+    table = report.table("study_body_lateral_ptp")
+    assert table.rows[0].label.startswith("vehicle.suspension.K5")  # sorted by mu*
+    assert table.cell(table.rows[0].label, "mu* [m]").number == pytest.approx(k5["mu_star"])
+    assert table.figures and report.runs == []
+
     # a rerun keeps every run; one whose summary is gone or unfinished is made again
     again = run_sensitivity(study, tmp_path / "out", workers=2)
     assert again.executed == 0 and again.indices.equals(result.indices)

@@ -91,7 +91,7 @@ def build_report(paths, out="report") -> Report:
     if not paths:
         raise ReportError("no folder given")
     found = collect(paths)
-    if not found.runs and not found.max_speed:
+    if not found.runs and not found.max_speed and not found.studies:
         where = ", ".join(str(p) for p in paths)
         extra = (f" ({len(found.skipped)} run(s) found, none complete)" if found.skipped
                  else " (no summary.json or max-speed --json file under it)")
@@ -100,8 +100,11 @@ def build_report(paths, out="report") -> Report:
     figures_dir = out / "figures"
     studies = build_studies(found)
     from monorail_sim.report import figures
+    from monorail_sim.study.report import study_tables
 
-    written: list[Path] = []
+    studies.tables += study_tables(found.studies, figures_dir)
+
+    written: list[Path] = [f for t in studies.tables for f in t.figures]  # the studies'
     for bar in studies.bars:
         path = figures.bar_chart(bar, figures_dir)
         if path is not None:
@@ -131,6 +134,7 @@ def _blocks(found: Collection, studies: Studies, plots: list[Path], notes: list[
     sources += [f"sweep `{s.name}` in `{s.folder}`" + (f" (from `{s.file}`)" if s.file else "")
                 for s in found.sweeps]
     sources += [f"max-speed table `{m.path}`" for m in found.max_speed]
+    sources += [f"study `{s}`" for s in found.studies]
     versions = found.versions
     sources += [f"{name}: {', '.join(v)}" for name, v in versions.items()]
     sources.append(f"{len(found.runs)} complete run(s) read, "

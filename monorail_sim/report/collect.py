@@ -128,6 +128,8 @@ class Collection:
         Max-speed tables found.
     sweeps : list of SweepSource
         Sweep folders found.
+    studies : list of pathlib.Path
+        Study folders found (:mod:`monorail_sim.study.report`); their runs are theirs.
     """
 
     paths: list[Path]
@@ -135,6 +137,7 @@ class Collection:
     skipped: list[SkippedRun] = field(default_factory=list)
     max_speed: list[MaxSpeedFile] = field(default_factory=list)
     sweeps: list[SweepSource] = field(default_factory=list)
+    studies: list[Path] = field(default_factory=list)
 
     @property
     def versions(self) -> dict[str, list[str]]:
@@ -179,9 +182,13 @@ def collect(paths) -> Collection:
                                   "max-speed --json file")
             found.max_speed.append(table)
             continue
+        from monorail_sim.study.report import study_folders
+
+        studies = study_folders(path)
+        found.studies += [s for s in studies if s not in found.studies]
         for summary in sorted(path.rglob("summary.json")):
             folder = summary.parent.resolve()
-            if folder in seen:
+            if folder in seen or any(s in folder.parents for s in studies):
                 continue
             seen.add(folder)
             _load_run(summary.parent, found)
