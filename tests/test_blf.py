@@ -8,10 +8,10 @@ from dataclasses import fields
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, whole_r200
 from scipy import signal
 
-from controllers.base import Design
+from monorail_sim.control import Design
 from controllers.basic import Constant, Passive
 from controllers.blf import (
     BLF,
@@ -22,8 +22,9 @@ from controllers.blf import (
     vehicle_loops,
 )
 from monorail_sim.dampers import load_params as load_damper_params
-from monorail_sim.quarter_loop import run_quarter_car
-from monorail_sim.reduced import iso8608_road, load_quarter_car
+from monorail_sim.quarter_car.loop import run_quarter_car
+from monorail_sim.quarter_car.params import load_quarter_car
+from monorail_sim.quarter_car.road import iso8608_road
 from monorail_sim.vehicle import names
 
 QC = load_quarter_car()
@@ -68,8 +69,8 @@ def test_defaults_are_table_5_5_with_units_and_sources():
         BLFParams(gamma1=-1.0)
     with pytest.raises(ValueError, match="unknown parameter.*kapa1"):
         BLF.from_config({"kapa1": 800})
-    with pytest.raises(ValueError, match="quarter_car' or 'vehicle_params"):
-        BLF(BLFParams()).reset(Design(0.001, ("d",), 2.0, {"damper_params": DAMPER}))
+    with pytest.raises(ValueError, match=r"BLF needs Design.vehicle"):
+        BLF(BLFParams()).reset(Design(0.001, ("d",), 2.0, damper_params=DAMPER))
 
 
 def test_filter_rate_dead_zone_and_growth():
@@ -84,11 +85,10 @@ def test_filter_rate_dead_zone_and_growth():
 
 
 def test_vehicle_loops_split_the_body_mass():
+    from monorail_sim.control.design import vehicle_design
     from monorail_sim.vehicle.params import load_params
 
-    vp = load_params()
-    design = Design(0.001, names.MR_DAMPERS, 2.0,
-                    {"vehicle_params": vp, "accelerometers": names.ACCELEROMETERS})
+    design = vehicle_design(load_params(), DAMPER, "lugre", 15.0, 0.001, None)
     loops = {lp.name: lp for lp in vehicle_loops(design)}
     # by hand: 14220 kg, Lx1 = Lx2 = 4.8 m -> 7110 kg per bogie; a = b = 0.6 m -> 3555 kg
     assert loops["mr_front_vertical_R"].sprung_mass == pytest.approx(3555.0)
@@ -257,6 +257,38 @@ def test_runs_the_r200_route_on_the_full_vehicle():
     _check_vehicle(sim, r)
 
 
+@pytest.fixture(scope="module")
+def r200_blf():
+    return whole_r200("blf")
+
+
+def test_lowers_the_travel_and_the_lateral_motion_against_passive(r200_blf, r200_passive):
+    """BLF keeps every damper's travel and the lateral motion below passive's.
+
+    Its design regulates z1 = x1 - x3_bar under a barrier Lyapunov function on the
+    suspension travel (thesis Sec. 4.2, eq. 4.13-4.22: "suspension rattle space usage ...
+    should be restricted"), and the thesis shows it on the front bogie's lateral
+    displacement (Sec. 6.1, Table 6.1) and the body's (Fig. 6.5). The whole Sec. 6.1
+    R 200 m route (15 m/s, 5 % cant, ISO 8608 roughness, seed 1), default parameters,
+    against the dampers at 0 V:
+
+    - ``nsd_ptp`` (travel peak to peak over 25 mm) of every damper: front vertical R
+      0.1483 against 0.1765 (-16.0 %), front lateral 0.2441 / 0.2553 (-4.4 %), front
+      vertical L 0.1282 / 0.1525 (-15.9 %), rear vertical R 0.1941 / 0.2395 (-19.0 %), rear
+      lateral 0.2404 / 0.2536 (-5.2 %), rear vertical L 0.1732 / 0.2032 (-14.7 %);
+    - ``body_lateral_ptp`` 58.96 against 60.43 mm (-2.4 %);
+    - ``front_bogie_lateral_ptp`` (Table 6.1) 62.93 against 63.21 mm: lower, by 0.44 %
+      only;
+    - the price (the thesis: "acceleration related dynamics are disregarded"):
+      ``comfort_vertical_wk`` 0.04825 against 0.03710 m/s^2 (+30 %), not asserted.
+    """
+    ours, passive = r200_blf[0]["metrics"], r200_passive[0]["metrics"]
+    for d in names.MR_DAMPERS:
+        assert ours["nsd_ptp"][d] < 0.97 * passive["nsd_ptp"][d], d
+    assert ours["body_lateral_ptp"] < 0.985 * passive["body_lateral_ptp"]
+    assert ours["front_bogie_lateral_ptp"] < passive["front_bogie_lateral_ptp"]
+
+
 @pytest.mark.slow
 def test_runs_the_whole_r200_route():
     sim, r = _vehicle()
@@ -305,9 +337,9 @@ def test_internal_values_copy_the_named_states_in_order():
         sim = CoSimulation(sc)
     for _ in range(200):
         sim.step()
-    out = np.full(len(sim.controller_states), np.nan)
+    out = np.full(len(sim.control.states), np.nan)
     sim.controller.internal_values(out)
     state = sim.controller.internal_state()
-    assert tuple(state) == sim.controller_states
+    assert tuple(state) == sim.control.states
     np.testing.assert_array_equal(out, np.array(list(state.values())))
     assert out[-1] == state["samples"] > 0

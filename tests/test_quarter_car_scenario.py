@@ -12,8 +12,10 @@ from click.testing import CliRunner
 from conftest import ROOT
 from monorail_sim.cli import main
 from monorail_sim.metrics import compute_metrics
-from monorail_sim.quarter_loop import run_quarter_car, scenario_road
-from monorail_sim.reduced.quarter_car import QuarterCar, iso8608_road, load_quarter_car
+from monorail_sim.quarter_car.loop import run_quarter_car, scenario_road
+from monorail_sim.quarter_car.model import QuarterCar
+from monorail_sim.quarter_car.params import load_quarter_car
+from monorail_sim.quarter_car.road import iso8608_road
 from monorail_sim.run import run_scenario
 from monorail_sim.scenario import ScenarioError, loads, override
 from monorail_sim.scenario.schema import SHIPPED_QUARTER_CAR
@@ -30,7 +32,7 @@ def _q(text: str):
 
 def test_a_quarter_car_reads_table_5_1_by_default():
     sc = _q("road: {profile: thesis_fig5_3}\n")
-    assert sc.vehicle == SHIPPED_QUARTER_CAR and sc.track is None
+    assert sc.vehicle == SHIPPED_QUARTER_CAR and not hasattr(sc, "track")
     # the three stages of Fig. 5.3, end to end, from the parameter file
     r = load_quarter_car().road
     assert sc.road_stages() == {

@@ -21,6 +21,7 @@ from typing import Any
 
 from monorail_sim import params_file
 from monorail_sim.params_file import ParameterError
+from monorail_sim.vehicle import layout
 
 #: The shipped parameter file.
 DEFAULT_PATH = Path(__file__).resolve().parents[1] / "params" / "vehicle.yaml"
@@ -72,57 +73,56 @@ class Suspension:
 
 
 @dataclass(frozen=True)
-class RunningTire:
+class TireConstants:
+    """What every tire group has: slip, size and wheel constants.
+
+    The groups add their radial and cornering constants under the thesis's own names
+    (K2 for the running tires, K3 guide, K4 stabilizing), so the file reads as Appendix B.
+    """
+
+    Kx: float = _q("N")
+    mu: float = _q("-")
+    relaxation_length: float = _q("m")
+    radius: float = _q("m")
+    width: float = _q("m")
+    mass: float = _q("kg")
+    spin_inertia: float = _q("kg m^2")
+    armature: float = _q("kg m^2", positive=False)
+
+
+@dataclass(frozen=True)
+class RunningTire(TireConstants):
     """Running tire: radial K2 C2, cornering Ky2, aligning Ktz."""
 
     K2: float = _q("N/m")
     C2: float = _q("N s/m", positive=False)
     Ky2: float = _q("N/rad")
     Ktz: float = _q("N m/rad")
-    Kx: float = _q("N")
-    mu: float = _q("-")
-    relaxation_length: float = _q("m")
-    radius: float = _q("m")
-    width: float = _q("m")
-    mass: float = _q("kg")
-    spin_inertia: float = _q("kg m^2")
-    armature: float = _q("kg m^2", positive=False)
 
 
 @dataclass(frozen=True)
-class GuideTire:
+class SideTire(TireConstants):
+    """What guide and stabilizing tires add: the rated load of the tire."""
+
+    rated_load: float = _q("N")
+
+
+@dataclass(frozen=True)
+class GuideTire(SideTire):
     """Guide tire: radial K3 C3, tangential (vertical) Ky3."""
 
     K3: float = _q("N/m")
     C3: float = _q("N s/m", positive=False)
     Ky3: float = _q("N/rad")
-    Kx: float = _q("N")
-    mu: float = _q("-")
-    relaxation_length: float = _q("m")
-    radius: float = _q("m")
-    width: float = _q("m")
-    mass: float = _q("kg")
-    spin_inertia: float = _q("kg m^2")
-    armature: float = _q("kg m^2", positive=False)
-    rated_load: float = _q("N")
 
 
 @dataclass(frozen=True)
-class StabilizingTire:
+class StabilizingTire(SideTire):
     """Stabilizing tire: radial K4 C4, tangential (vertical) Ky4."""
 
     K4: float = _q("N/m")
     C4: float = _q("N s/m", positive=False)
     Ky4: float = _q("N/rad")
-    Kx: float = _q("N")
-    mu: float = _q("-")
-    relaxation_length: float = _q("m")
-    radius: float = _q("m")
-    width: float = _q("m")
-    mass: float = _q("kg")
-    spin_inertia: float = _q("kg m^2")
-    armature: float = _q("kg m^2", positive=False)
-    rated_load: float = _q("N")
 
 
 @dataclass(frozen=True)
@@ -260,17 +260,10 @@ def load_params(path: str | Path | None = None) -> VehicleParams:
     Returns
     -------
     VehicleParams
-        The parameters in SI units.
-
-    Raises
-    ------
-    ParameterError
-        On a missing or unknown key, a wrong unit, a missing source, a
-        non-positive stiffness, mass, inertia or length, or an inconsistent
-        geometry; the message names the file, line and key path.
+        As :func:`parse_params` gives it, which also says what it raises (an unreadable
+        file is a ParameterError too).
     """
-    path = Path(DEFAULT_PATH if path is None else path)
-    return parse_params(params_file.read_text(path), str(path))
+    return params_file.load(path, DEFAULT_PATH, parse_params)
 
 
 def parse_params(text: str, filename: str = "<string>") -> VehicleParams:
@@ -291,7 +284,9 @@ def parse_params(text: str, filename: str = "<string>") -> VehicleParams:
     Raises
     ------
     ParameterError
-        As :func:`load_params`.
+        On a missing or unknown key, a wrong unit, a missing source, a
+        non-positive stiffness, mass, inertia or length, or an inconsistent
+        geometry; the message names the file, line and key path.
     """
     data, ctx = params_file.parse(text, filename)
     groups = params_file.build(VehicleParams, data, "", ctx, top=VehicleParams)
@@ -337,6 +332,4 @@ def _check_consistency(p: VehicleParams) -> None:
             f"the stabilizing tires' lower edge is {-stab_bottom:.4g} m below the beam top, "
             f"below the beam bottom ({g.beam_depth:g} m)",
         )
-    from monorail_sim.vehicle import layout  # deferred: layout imports this module
-
     layout.bogie_frame(p)  # raises if the wheels leave no positive-definite frame
