@@ -27,7 +27,7 @@ from pydantic_core import PydanticCustomError
 
 from monorail_sim.scenario import ScenarioError, parse_path
 from monorail_sim.scenario.base import StrictModel, quantity, rule_error
-from monorail_sim.scenario.lines import LineMap
+from monorail_sim.yaml_lines import LineMap
 from monorail_sim.scenario.messages import convert
 from monorail_sim.scenario.schema import SHIPPED_DAMPER, SHIPPED_VEHICLE, check_file_name
 from monorail_sim.study.parameters import split
@@ -424,15 +424,9 @@ def read(path, kind: type[StrictModel]) -> tuple[StrictModel, LineMap, str]:
 def reads(text: str, kind: type[StrictModel], file: str = "<string>"):
     """Validate the study of YAML text (see :func:`read`); paths resolve against the file's
     folder (the working folder for ``<string>``)."""
-    from monorail_sim.sweep import SweepError, _parse
+    from monorail_sim.scenario.document import read_mapping
 
-    try:  # the sweep's reading: YAML errors, duplicate keys, a mapping at the top
-        data, lines = _parse(text, file)
-    except SweepError as exc:
-        message = exc.message.replace("expected base and grid or runs",
-                                      "expected a mapping of study fields")
-        raise StudyError(exc.file, exc.line, exc.path,
-                         message.replace("sweep fields", "study fields")) from None
+    data, lines = read_mapping(text, file, StudyError, "study fields")
     folder = Path.cwd() if file.startswith("<") else Path(file).resolve().parent
     try:
         spec = kind.model_validate(data, context={"base_dir": folder})
