@@ -136,6 +136,9 @@ BAD_INPUTS = {
     "Ly1 not half beam": (_set("geometry.Ly1.value", 0.4), "geometry.Ly1", "beam_width / 2"),
     "heavy wheels": (_set("tires.running.mass.value", 1600.0), "bogie.mass", "no less than"),
     "tiny bogie inertia": (_set("bogie.Ixx.value", 500.0), "bogie.Ixx", "not physical"),
+    # a flat body: MuJoCo would refuse it when it compiles (A + B >= C)
+    "body Izz above Ixx + Iyy": (_set("body.Izz.value", 3.2e5), "body.Izz",
+                                 "exceeds the sum of the other two"),
 }
 
 

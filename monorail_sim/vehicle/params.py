@@ -332,4 +332,10 @@ def _check_consistency(p: VehicleParams) -> None:
             f"the stabilizing tires' lower edge is {-stab_bottom:.4g} m below the beam top, "
             f"below the beam bottom ({g.beam_depth:g} m)",
         )
+    body = (p.body.Ixx, p.body.Iyy, p.body.Izz)
+    for i, key in enumerate(("body.Ixx", "body.Iyy", "body.Izz")):
+        others = body[(i + 1) % 3] + body[(i + 2) % 3]
+        if body[i] > others:  # MuJoCo refuses such a body when it compiles the model
+            raise p.error(key, f"{body[i]:g} kg m^2 exceeds the sum of the other two principal"
+                          f" inertias of the car body ({others:g}): not a physical body")
     layout.bogie_frame(p)  # raises if the wheels leave no positive-definite frame

@@ -27,9 +27,11 @@ levels: 4
 seed: 25
 tolerance: 0.02            # m/s, of each maximum speed
 parameters:
-  vehicle.body.Ixx: {range: [2.0e+4, 3.5e+4], reason: "uniform box 2.65e4 kg m^2 +-30 %"}
-  vehicle.body.Iyy: {range: [2.2e+5, 3.4e+5], reason: "uniform box 2.76e5 kg m^2 +-20 % (the length is known)"}
-  vehicle.body.Izz: {range: [2.2e+5, 3.2e+5], reason: "uniform box 2.70e5 kg m^2 +-20 %, below Ixx + Iyy"}
+  # the body's three inertias are tied by Ixx + Iyy >= Izz and Ixx + Izz >= Iyy (the box's
+  # Iyy - Izz is 6.6e3): Iyy and Izz move by 2 % so that every sample stays a body
+  vehicle.body.Ixx: {range: [2.2e+4, 3.2e+4], reason: "uniform box 2.65e4 kg m^2 -17 %/+20 %: roof equipment raises it"}
+  vehicle.body.Iyy: {range: [2.74e+5, 2.86e+5], reason: "the 2.80e5 estimate +-2 %: with Izz, tied to Ixx by the triangle inequalities"}
+  vehicle.body.Izz: {range: [2.65e+5, 2.75e+5], reason: "the 2.70e5 estimate +-2 %: with Iyy, tied to Ixx by the triangle inequalities"}
   vehicle.bogie.Ixx: {range: [2700.0, 3300.0], reason: "the 3.0e3 estimate +-10 % (the three bogie inertias together must leave a physical frame)"}
   vehicle.bogie.Iyy: {range: [4000.0, 5000.0], reason: "the 4.5e3 estimate +-10 %"}
   vehicle.bogie.Izz: {range: [4500.0, 5300.0], reason: "the 5.0e3 estimate -10 %/+6 %: higher, with Ixx and Iyy low, the frame without its wheels breaks Izz <= Ixx + Iyy"}
