@@ -55,6 +55,10 @@ BAD = [
     # (name, change of STUDY (old, new) or a whole text, line, path, words of the message)
     ("range reversed", ("[1.5e+4, 3.0e+4]", "[3.0e+4, 1.5e+4]"), 6,
      "parameters.vehicle.tires.guide.rated_load.range", ["low < high"]),
+    ("a log range through zero", ('reason: "lateral air suspension"}',
+                                  'reason: "x", log: true}\n  wind.speed: {range: [0, 5],'
+                                  ' reason: "y", log: true}'), 8, "parameters.wind.speed.range",
+     ["a log range needs low > 0"]),
     ("no reason", (', reason: "metric only"', ""), 6,
      "parameters.vehicle.tires.guide.rated_load.reason", ["missing required field"]),
     ("unknown metric", ("[body_lateral_ptp, body_roll_ptp]", "[body_lateral_ptp, roll]"), 8,

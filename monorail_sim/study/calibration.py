@@ -94,12 +94,12 @@ class Calibration:
 
     def values(self, z: np.ndarray) -> dict[str, float]:
         """Parameter path -> value at the scaled point ``z`` (0 low, 1 high)."""
-        return {n: float(v) for n, v in zip(self.names, self.low + z * (self.high - self.low))}
+        return {n: float(self.spec.free[n].at(float(v))) for n, v in zip(self.names, z)}
 
     @property
     def z_start(self) -> np.ndarray:
         """The file's values, scaled."""
-        return (self.start - self.low) / (self.high - self.low)
+        return np.array([self.spec.free[n].share(v) for n, v in zip(self.names, self.start)])
 
 
 def load_calibration(path) -> Calibration:
@@ -137,9 +137,8 @@ def load_calibration(path) -> Calibration:
         corners = [tuple(c) for c in np.random.default_rng(0).integers(0, 2, (MAX_CORNERS,
                                                                             len(names)))]
     for index, corner in enumerate(corners):
-        z = np.array(corner)
-        planner.check(dict(zip(names, low + z * (high - low))), f"corner {index} of the ranges",
-                      scenario=False)
+        planner.check({n: spec.free[n].at(float(z)) for n, z in zip(names, corner)},
+                      f"corner {index} of the ranges", scenario=False)
     scenarios = {}
     for index, target in enumerate(spec.targets):
         if target.scenario is None:
@@ -375,7 +374,7 @@ def summary(cal: Calibration, result: CalibrationResult) -> str:
               "---|---|---|---|---"]
     for name, low, high, old in zip(cal.names, cal.low, cal.high, cal.start):
         new = result.after.values[name]
-        share = (new - low) / (high - low)
+        share = cal.spec.free[name].share(new)
         where = ("at the lower bound" if share < 0.01 else "at the upper bound" if share > 0.99
                  else f"{100 * share:.0f} %")
         unit = cal.planner.entries[name].unit
@@ -396,6 +395,7 @@ def _write_json(cal: Calibration, result: CalibrationResult, objective: _Objecti
                         "after_error": result.after.residuals[index]})
     parameters = [{"path": n, "range": [float(lo), float(hi)], "file": float(v),
                    "calibrated": result.after.values[n],
+                   "share": cal.spec.free[n].share(result.after.values[n]),
                    "unit": cal.planner.entries[n].unit,
                    "reason": cal.spec.free[n].reason}
                   for n, lo, hi, v in zip(cal.names, cal.low, cal.high, cal.start)]

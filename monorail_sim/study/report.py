@@ -108,7 +108,7 @@ def calibration_tables(folder: Path, data: dict) -> list[Table]:
                    ["low", "high", "file", "calibrated", "share of the range [%]"])
     for p in data.get("parameters", []):
         low, high = p["range"]
-        share = 100 * (p["calibrated"] - low) / (high - low)
+        share = 100 * p.get("share", (p["calibrated"] - low) / (high - low))
         params.rows.append(Row(f"{p['path']} [{p['unit']}]", [
             _cell(low), _cell(high), _cell(p["file"]), _cell(p["calibrated"]),
             _cell(share)]))

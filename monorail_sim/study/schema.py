@@ -124,6 +124,8 @@ class Ranged(StrictModel):
                                   min_length=2, max_length=2)
     reason: str = quantity("Why this range: its source or the physical bounds.", "",
                            min_length=1)
+    log: bool = quantity("Sample, search and step the range on a log scale (a gain over"
+                         " decades); both ends > 0.", "", False)
 
     @field_validator("range")
     @classmethod
@@ -131,6 +133,24 @@ class Ranged(StrictModel):
         if not pair[0] < pair[1]:
             raise rule_error(f"must be [low, high] with low < high, got {pair}")
         return [float(v) for v in pair]
+
+    @model_validator(mode="after")
+    def _positive_on_log(self) -> Ranged:
+        if self.log and self.range[0] <= 0:
+            raise rule_error(f"a log range needs low > 0, got {self.range[0]:g}", ("range",))
+        return self
+
+    def at(self, z: float) -> float:
+        """The value at the share ``z`` of the range (0 low, 1 high; log scale if log)."""
+        low, high = self.range
+        return low * (high / low) ** z if self.log else low + z * (high - low)
+
+    def share(self, value: float) -> float:
+        """Where ``value`` lies in the range (the inverse of :meth:`at`)."""
+        low, high = self.range
+        if self.log:
+            return math.log(value / low) / math.log(high / low)
+        return (value - low) / (high - low)
 
 
 class _Study(StrictModel):

@@ -70,9 +70,10 @@ class Sensitivity:
     base : Scenario or None
         The base scenario.
     problem : dict
-        SALib's problem: ``num_vars``, ``names`` (the parameter paths), ``bounds``.
-    samples : numpy.ndarray
-        The samples, one row each (SALib's order).
+        SALib's problem: ``num_vars``, ``names`` (the parameter paths), ``bounds`` (the
+        unit cube: each parameter's share of its range, log-scaled where ``log``).
+    unit, samples : numpy.ndarray
+        The samples on the unit cube and as parameter values, one row each (SALib's order).
     sets : list of ParameterSet
         The samples as checked scenario changes and derived files.
     planner : Planner
@@ -84,6 +85,7 @@ class Sensitivity:
     spec: SensitivitySpec
     base: object
     problem: dict
+    unit: np.ndarray
     samples: np.ndarray
     sets: list
     planner: Planner
@@ -100,20 +102,23 @@ class Sensitivity:
         return len(self.samples) * kinds
 
 
-def draw(spec: SensitivitySpec) -> tuple[dict, np.ndarray]:
-    """SALib's problem and samples of a study."""
-    problem = {"num_vars": len(spec.parameters), "names": list(spec.parameters),
-               "bounds": [p.range for p in spec.parameters.values()]}
+def draw(spec: SensitivitySpec) -> tuple[dict, np.ndarray, np.ndarray]:
+    """SALib's problem (on the unit cube), its samples, and the parameter values."""
+    names = list(spec.parameters)
+    problem = {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}
     if spec.method == "morris":
         from SALib.sample.morris import sample
 
-        samples = sample(problem, spec.samples, num_levels=spec.levels, seed=spec.seed)
+        unit = sample(problem, spec.samples, num_levels=spec.levels, seed=spec.seed)
     else:
         from SALib.sample.sobol import sample
 
-        samples = sample(problem, spec.samples, calc_second_order=spec.second_order,
-                         seed=spec.seed)
-    return problem, np.asarray(samples, dtype=float)
+        unit = sample(problem, spec.samples, calc_second_order=spec.second_order,
+                      seed=spec.seed)
+    unit = np.asarray(unit, dtype=float)
+    ranges = list(spec.parameters.values())
+    values = np.array([[r.at(z) for r, z in zip(ranges, row)] for row in unit])
+    return problem, unit, values.reshape(unit.shape)
 
 
 def load_sensitivity(path, max_runs: int | None = None, announce=None) -> Sensitivity:
@@ -145,7 +150,7 @@ def load_sensitivity(path, max_runs: int | None = None, announce=None) -> Sensit
         base = None if spec.base is None else load(spec.base)
     for item in {str(w.message): w for w in caught}.values():
         warnings.warn(item.message, stacklevel=2)
-    problem, samples = draw(spec)
+    problem, unit, samples = draw(spec)
     common = dict(spec.fixed)
     if spec.duration is not None:
         common["duration"] = spec.duration
@@ -164,7 +169,7 @@ def load_sensitivity(path, max_runs: int | None = None, announce=None) -> Sensit
                           scenario=bool(spec.scenario_metrics))
             for i, row in enumerate(samples)]
     return Sensitivity(None if file.startswith("<") else Path(file).resolve(), name, spec,
-                       base, problem, samples, sets, planner)
+                       base, problem, unit, samples, sets, planner)
 
 
 @dataclass
@@ -322,7 +327,7 @@ def analyse(study: Sensitivity, results):
         note = f"no value in sample(s) {', '.join(missing)}" if missing else ""
         indices = {c: [math.nan] * len(study.problem["names"]) for c in COLUMNS[spec.method]}
         if not missing:
-            indices = _indices(spec, study.problem, study.samples, y)
+            indices = _indices(spec, study.problem, study.unit, y)
         for i, name in enumerate(study.problem["names"]):
             rows.append({"metric": label, "unit": _unit(metric), "parameter": name,
                          **{c: float(indices[c][i]) for c in COLUMNS[spec.method]},
