@@ -468,6 +468,17 @@ def calibrate(study_file: Path, out: Path | None, workers: int | None, scheduler
 
 
 @main.command()
+@click.argument("study_file", type=click.Path(path_type=Path))
+@_study_options
+def tune(study_file: Path, out: Path | None, workers: int | None, scheduler: str | None,
+         quiet: bool) -> None:
+    """Tune a controller's parameters for a metric under constraints on Dask."""
+    from monorail_sim.study import commands
+
+    commands.tune(study_file, out, workers, scheduler, quiet)
+
+
+@main.command()
 @click.argument("paths", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--out", "out", type=click.Path(path_type=Path), default=Path("report"),
               show_default=True, help="Folder for report.md, report.html and figures/.")

@@ -32,6 +32,33 @@ def _progress(total: int, quiet: bool, what: str = "evaluations"):
     return shown, progress
 
 
+def _run(run, *args):
+    """``run(*args)``; a folder, study or stop error is the command's error."""
+    from monorail_sim.folder import FolderError
+    from monorail_sim.study.evaluate import StudyStopped
+    from monorail_sim.study.schema import StudyError
+
+    try:
+        return run(*args)
+    except FolderError as exc:
+        fail(f"--out: {exc}")
+    except (StudyError, StudyStopped) as exc:
+        fail(str(exc))
+
+
+def _batches(quiet: bool, what: str):
+    """A line per finished evaluation of batches of unknown number (calibrate, tune)."""
+    made = []
+
+    def progress(row: dict, done: int, of: int) -> None:
+        made.append(row)
+        if not quiet:
+            click.echo(f"{what} {len(made)} ({done}/{of} of its batch): {row.get('run')}"
+                       f" {row.get('status')}", err=True)
+
+    return progress
+
+
 def _load(loader, path: Path, **kwargs):
     from monorail_sim.scenario import ScenarioError
 
@@ -107,29 +134,26 @@ def _indices_text(indices) -> str:
 def calibrate(study_file: Path, out: Path | None, workers: int | None, scheduler: str | None,
               quiet: bool) -> None:
     """``monorail-sim calibrate``."""
-    from monorail_sim.folder import FolderError
     from monorail_sim.study.calibration import load_calibration, run_calibration
-    from monorail_sim.study.evaluate import StudyStopped
-    from monorail_sim.study.schema import StudyError
 
     _workers(workers, scheduler)
     cal = _load(load_calibration, study_file)
     click.echo(f"{study_file}: {len(cal.spec.targets)} targets, {len(cal.names)} free"
                " parameters; every point the optimiser asks for runs every target", err=True)
-    made = []
-
-    def progress(row: dict, done: int, of: int) -> None:  # batches of unknown number
-        made.append(row)
-        if not quiet:
-            click.echo(f"evaluation {len(made)} (point's {done}/{of}): {row.get('run')}"
-                       f" {row.get('status')}", err=True)
-
-    try:
-        result = run_calibration(cal, out, workers, scheduler, progress)
-    except FolderError as exc:
-        fail(f"--out: {exc}")
-    except (StudyError, StudyStopped) as exc:
-        fail(str(exc))
+    result = _run(run_calibration, cal, out, workers, scheduler, _batches(quiet, "evaluation"))
     click.echo(result.summary)
     click.echo(f"{result.evaluations} points in {result.wall_time_s:.1f} s; wrote"
                f" {result.folder / 'calibration.json'} and calibration.md")
+
+
+def tune(study_file: Path, out: Path | None, workers: int | None, scheduler: str | None,
+         quiet: bool) -> None:
+    """``monorail-sim tune``."""
+    from monorail_sim.study.tuning import load_tuning, run_tuning
+
+    _workers(workers, scheduler)
+    tuning = _load(load_tuning, study_file)
+    result = _run(run_tuning, tuning, out, workers, scheduler, _batches(quiet, "run"))
+    click.echo(result.summary)
+    click.echo(f"{result.runs} search runs in {result.wall_time_s:.1f} s; wrote"
+               f" {result.folder / 'tune.json'} and {result.folder / 'controller.yaml'}")

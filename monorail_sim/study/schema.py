@@ -375,8 +375,7 @@ def parse_constraint(text: str) -> Constraint:
     if not math.isfinite(value):
         raise rule_error(f"the bound must be finite, got {value}")
     metric = match.group(1)
-    if metric != "clipping_fraction":
-        check_metric(metric)
+    check_metric(metric)
     return Constraint(metric=metric, op=match.group(2), value=value)
 
 
@@ -391,14 +390,14 @@ class TuneSpec(_Study):
                                        min_length=1)
     objective: str = quantity("Metric to minimise.", "")
     constraints: list[str] = quantity(
-        "Constraints 'metric <= value' or 'metric >= value'; clipping_fraction is the share"
-        " of controller samples whose voltage was clipped to [0, V_max].", "",
+        "Constraints 'metric <= value' or 'metric >= value' on the runs' metrics.", "",
         default_factory=list)
     models: list[Literal["reduced", "full"]] = quantity(
         "Models, in order: the first is optimised, every one is verified.", "",
         default_factory=lambda: ["reduced", "full"], min_length=1)
-    max_evaluations: int = quantity("Most runs of the optimisation.", "", 60, ge=2)
-    seed: int = quantity("Seed of the optimiser's first simplex.", "", 0, ge=0)
+    max_evaluations: int = quantity("About the most runs of the search (whole generations of"
+                                    " the differential evolution).", "", 60, ge=2)
+    seed: int = quantity("Seed of the differential evolution.", "", 0, ge=0)
 
     @field_validator("base")
     @classmethod
