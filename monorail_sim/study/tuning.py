@@ -85,6 +85,9 @@ class Tuning:
         Model -> the base scenario on it, the controller to tune in it (no recordings).
     default : dict
         The controller's parameters before tuning (the base's, if it runs this controller).
+    start : dict
+        The tuned parameters' values before tuning (``default``, else the controller's own
+        defaults): the search's first point where they lie in the ranges.
     """
 
     path: Path | None
@@ -92,6 +95,7 @@ class Tuning:
     spec: TuneSpec
     bases: dict
     default: dict
+    start: dict
 
     def params(self, z) -> dict:
         """The controller's parameters at the scaled point ``z``."""
@@ -152,8 +156,9 @@ def load_tuning(path) -> Tuning:
             bases = {m: on_model(start, m) for m in spec.models}
     except ScenarioError as exc:
         raise error(("base",), f"the base on the models {spec.models}: {exc}") from None
+    start = {k: default.get(k, fields[k].default) for k in spec.params}
     tuning = Tuning(None if file.startswith("<") else Path(file).resolve(), name, spec,
-                    bases, default)
+                    bases, default, start)
     corners = list(itertools.product((0.0, 1.0), repeat=len(spec.params)))[:MAX_CORNERS]
     for index, corner in enumerate(corners):
         params = tuning.params(corner)
@@ -282,8 +287,8 @@ def run_tuning(tuning, out=None, workers: int | None = None, scheduler=None,
         search = _Search(tuning, runner, out)
         d = len(ranges)
         generations = max(1, spec.max_evaluations // (POPSIZE * d) - 1)
-        x0 = [r.share(tuning.default[n]) if isinstance(tuning.default.get(n), (int, float))
-              and r.range[0] <= tuning.default[n] <= r.range[1] else None
+        x0 = [r.share(tuning.start[n]) if isinstance(tuning.start[n], (int, float))
+              and r.range[0] <= tuning.start[n] <= r.range[1] else None
               for n, r in spec.params.items()]
         fit = differential_evolution(
             lambda z: search.ranks[tuple(map(float, z))], [(0.0, 1.0)] * d,
