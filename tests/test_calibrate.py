@@ -164,3 +164,27 @@ def test_shipped_calibrations_check():
         cal = load_calibration(path)
         assert all(cal.planner.entries[n].estimated for n in cal.names)
         assert all(t.source for t in cal.spec.targets)
+
+
+@pytest.mark.slow
+def test_the_margin_root_is_the_bisected_maximum_speed():
+    """The continuous margin's root and `max-speed`'s bisection answer the same check."""
+    from monorail_sim import maxspeed
+    from monorail_sim.study.curving import max_speed
+    from monorail_sim.study.schema import MaxSpeedCase
+
+    case = MaxSpeedCase(radius=200.0, cant=0.05, preload=13000.0)
+    found = max_speed(case, SHIPPED_VEHICLE, tolerance=0.005)
+    row = maxspeed.dynamic_max_speed(200.0, 0.05, 13000.0, found.quasi_static)
+    # the bisection's answer is the highest speed it saw keep the load, within 0.05 m/s
+    assert row.dynamic - 0.01 <= found.speed <= row.dynamic + maxspeed_tolerance(row)
+    # every run's margin has the sign of the check at its speed
+    for speed, margin in found.evaluated:
+        lost = maxspeed.loses_contact(200.0, 0.05, speed, 13000.0,
+                                      maxspeed.transition_length(200.0, found.quasi_static))
+        assert (margin <= 0) == lost, (speed, margin)
+
+
+def maxspeed_tolerance(row) -> float:
+    """The width of the bisection's last bracket [m/s]."""
+    return (row.lowest_loss - row.dynamic) + 0.01 if row.lowest_loss else 0.06

@@ -215,5 +215,16 @@ def test_shipped_studies_check(tmp_path):
             assert entry.estimated or name.startswith("dampers."), name
 
 
+def test_scenario_fields_are_checked_on_the_max_speed_route(tmp_path):
+    text = ("method: morris\nsamples: 2\nparameters:\n"
+            "  vehicle.suspension.K6: {range: [1.0e+5, 2.0e+5], reason: x}\n"
+            "  preload: {range: [1.0e+4, 4.0e+4], reason: y}\n"
+            "metrics: [{max_speed: {radius: 50, cant: 0.05}}]\n")
+    with pytest.raises(StudyError) as info:
+        _load(_write(tmp_path, text))
+    assert info.value.path == "parameters.preload"
+    assert "on the max_speed[R50/5%/13kN] route" in str(info.value)
+
+
 def test_max_speed_case_label():
     assert MaxSpeedCase(radius=50, cant=0.05).label == "max_speed[R50/5%/13kN]"

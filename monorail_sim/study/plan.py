@@ -108,7 +108,13 @@ class Planner:
                 self.entries[path] = self.files[field].entry(key)
             except UnknownEntry as exc:
                 raise self.error(path, str(exc), key_line=True) from None
+        # derived files of the checks made before anything runs (a run writes its own)
         self._scratch = tempfile.TemporaryDirectory(prefix="monorail-study-")
+
+    @property
+    def scratch(self) -> Path:
+        """Where the checks write their derived files."""
+        return Path(self._scratch.name)
 
     def source(self, field: str) -> Path:
         """The parameter file in ``field`` before any change: the base's, or the default."""
@@ -165,7 +171,7 @@ class Planner:
         changes = {**self.common, **{p: v for p, v in values.items() if split(p)[0] is None}}
         result = ParameterSet(dict(values), changes, texts)
         if scenario and self.base is not None:
-            self.scenario(result, Path(self._scratch.name), name, label)
+            self.scenario(result, self.scratch, name, label)
         return result
 
     def scenario(self, pset: ParameterSet, folder: Path, name: str = "",

@@ -168,6 +168,15 @@ def load_sensitivity(path, max_runs: int | None = None, announce=None) -> Sensit
     sets = [planner.check(dict(zip(problem["names"], map(float, row))), f"sample {i}",
                           scenario=bool(spec.scenario_metrics))
             for i, row in enumerate(samples)]
+    if spec.speed_cases and any(s.changes for s in sets):  # scenario fields on the route
+        from monorail_sim.study import curving
+
+        for case in spec.speed_cases:
+            route = curving.route(case, 10.0, 30.0, planner.source("vehicle"),
+                                  planner.source("dampers.params"))
+            for i, pset in enumerate(sets):
+                planner.scenario(pset, planner.scratch, f"sample {i} on the {case.label} route",
+                                 base=route)
     return Sensitivity(None if file.startswith("<") else Path(file).resolve(), name, spec,
                        base, problem, unit, samples, sets, planner)
 
