@@ -39,7 +39,7 @@ def sensitivity_tables(folder: Path, data: dict, figures: Path) -> list[Table]:
     """One table per metric: each parameter's indices, the bar chart beside it."""
     import pandas as pd
 
-    from monorail_sim.study.sensitivity import COLUMNS, figure_name
+    from monorail_sim.study.charts import COLUMNS, figure_name
 
     indices_file = folder / "indices.csv"
     if not indices_file.is_file():

@@ -33,7 +33,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import re
 import time
 import warnings
 from dataclasses import dataclass
@@ -42,15 +41,13 @@ from pathlib import Path
 import numpy as np
 
 from monorail_sim.study import evaluate
+from monorail_sim.study.charts import COLUMNS, draw_bars
 from monorail_sim.study.evaluate import metric_value, number
 from monorail_sim.study.plan import Planner
 from monorail_sim.study.schema import SensitivitySpec, StudyError, metric_label, read, stem
 
 # What study.json's ``kind`` says, for the report.
 KIND = "sensitivity"
-# Columns of indices.csv per method.
-COLUMNS = {"morris": ("mu_star", "mu_star_conf", "mu", "sigma"),
-           "sobol": ("S1", "S1_conf", "ST", "ST_conf")}
 # Bootstrap resamples of the confidence intervals, and their level.
 RESAMPLES, CONFIDENCE = 1000, 0.95
 
@@ -366,48 +363,7 @@ def _tables(out: Path, stem_: str, frame) -> None:
         os.replace(partial, out / f"{stem_}{suffix}")
 
 
-def figure_name(label: str) -> str:
-    """A metric's figure file name: ``max_speed_R50_5pc_13kN.png``."""
-    text = label.replace("%", "pc")
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("_") + ".png"
-
-
 def bar_charts(study: Sensitivity, indices, folder: Path) -> list[Path]:
     """One horizontal bar chart per metric: mu* and sigma (Morris) or S1 and ST (Sobol),
     each with its 95 % interval, parameters sorted by the first."""
     return draw_bars(study.name, study.spec.method, indices, folder)
-
-
-def draw_bars(name: str, method: str, indices, folder: Path) -> list[Path]:
-    """The bar charts of an indices table (see :func:`bar_charts`)."""
-    from monorail_sim.report.figures import _pyplot
-
-    plt = _pyplot()
-    folder.mkdir(parents=True, exist_ok=True)
-    # (index, its interval or None, legend) of the two bars, the first sorting the rows
-    bars = ((("mu_star", "mu_star_conf", "mu*"), ("sigma", None, "sigma")) if method == "morris"
-            else (("S1", "S1_conf", "S1"), ("ST", "ST_conf", "ST")))
-    written = []
-    for label, group in indices.groupby("metric", sort=False):
-        if not np.isfinite(group[bars[0][0]].to_numpy(dtype=float)).any():
-            continue
-        group = group.sort_values(bars[0][0])
-        n = len(group)
-        fig, ax = plt.subplots(figsize=(7.0, 1.4 + 0.38 * n))
-        pos = np.arange(n)
-        for offset, (column, conf, legend), color in zip((0.2, -0.2), bars,
-                                                          ("#1f77b4", "#ff7f0e")):
-            ax.barh(pos + offset, group[column], 0.4, label=legend, color=color,
-                    xerr=None if conf is None else group[conf], capsize=2)
-        ax.set_xlabel(f"elementary effect [{group['unit'].iloc[0]}]" if method == "morris"
-                      else "share of the variance [-]")
-        ax.set_yticks(pos, list(group["parameter"]), fontsize=8)
-        ax.set_title(f"{name}: {label}", fontsize=9)
-        ax.legend(fontsize=8, loc="lower right")
-        ax.grid(True, axis="x", alpha=0.3)
-        fig.tight_layout()
-        path = folder / figure_name(label)
-        fig.savefig(path, dpi=90)
-        plt.close(fig)
-        written.append(path)
-    return written
