@@ -182,6 +182,7 @@ class _Objective:
     order: list = field(default_factory=list)    # the points in the order asked
     guesses: dict = field(default_factory=dict)  # target index -> last speed [m/s]
     trials: int = 0
+    checkpoint: object = None                    # called after every batch
 
     def batch(self, zs: list[np.ndarray]) -> list[Point]:
         new = [z for z in dict.fromkeys(tuple(map(float, z)) for z in zs)
@@ -221,6 +222,8 @@ class _Objective:
                     self.guesses[index] = self.points[new[0]].model[index]
         for z in zs:
             self.order.append(self.points[tuple(map(float, z))])
+        if new and self.checkpoint is not None:
+            self.checkpoint()
         return [self.points[tuple(map(float, z))] for z in zs]
 
     def _job(self, index: int, target, pset, files: dict, guess):
@@ -321,17 +324,25 @@ def run_calibration(cal, out=None, workers: int | None = None, scheduler=None,
     with evaluate.Runner(out, workers, scheduler, progress) as runner:
         objective = _Objective(cal, runner, out)
         before = objective.batch([cal.z_start])[0]
+
+        def write(message: str) -> CalibrationResult:
+            """The best point so far as the result: files, calibration.json, summary."""
+            best = min(objective.points.values(),
+                       key=lambda p: float(np.sum(np.square(p.residuals))))
+            result = CalibrationResult(before, best, write_calibrated(cal, best, out), out,
+                                       len(objective.points), message,
+                                       time.perf_counter() - start)
+            result.summary = summary(cal, result)
+            _write_json(cal, result, objective, out)
+            (out / "calibration.md").write_text(result.summary + "\n")
+            return result
+
+        # after every batch: a killed calibration leaves its best point so far
+        objective.checkpoint = lambda: write("running: the best point so far")
         fit = least_squares(objective.fun, cal.z_start, jac=objective.jac, bounds=(0.0, 1.0),
                             loss=cal.spec.loss, max_nfev=cal.spec.max_evaluations,
                             xtol=1e-3, ftol=1e-4, gtol=1e-6, x_scale=1.0)
-        best = min(objective.points.values(), key=lambda p: float(np.sum(np.square(
-            p.residuals))))
-        files = write_calibrated(cal, best, out)
-        result = CalibrationResult(before, best, files, out, len(objective.points),
-                                   str(fit.message), time.perf_counter() - start)
-        result.summary = summary(cal, result)
-        _write_json(cal, result, objective, out)
-        (out / "calibration.md").write_text(result.summary + "\n")
+        result = write(str(fit.message))
     return result
 
 

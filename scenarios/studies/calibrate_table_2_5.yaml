@@ -20,7 +20,7 @@ free:
   vehicle.geometry.Lx3: {range: [0.7, 0.8], reason: "running-tire wheelbase 1.4-1.6 m"}
   vehicle.geometry.Lz6: {range: [0.50, 0.55], reason: "bogie COG at running-axle height, 0.50-0.55 m (reference/parameters.md)"}
 loss: linear
-max_evaluations: 8
+max_evaluations: 5
 tolerance: 0.01
 targets:
   - {max_speed: {radius: 50, cant: 0.03, preload: 13000}, value: 9.15, unit: m/s, source: "thesis Table 2.5, UM column, 13 kN preload (quoted in issue 16)"}
