@@ -228,3 +228,18 @@ def test_scenario_fields_are_checked_on_the_max_speed_route(tmp_path):
 
 def test_max_speed_case_label():
     assert MaxSpeedCase(radius=50, cant=0.05).label == "max_speed[R50/5%/13kN]"
+
+
+@pytest.mark.slow
+def test_the_shipped_r200_study_ranks_the_guide_tire_spacing_first(tmp_path):
+    """The issue's speed figure: 8 parameters, 10 trajectories, 90 full-model runs of the
+    Sec. 6.1 R 200 m route (README, Studies: about 2 min on 2 idle cores)."""
+    study = _load(ROOT / "scenarios" / "studies" / "sensitivity_r200_passive.yaml")
+    assert len(study.samples) == 90
+    result = run_sensitivity(study, tmp_path / "out", workers=2)
+    assert (result.results["status"] == "complete").all()
+    idx = result.indices[result.indices["metric"] == "front_bogie_lateral_ptp"]
+    top = idx.sort_values("mu_star", ascending=False)["parameter"].tolist()
+    # the guide tires' spacing sets the bogie's yaw stiffness on the beam, K6 the body's
+    # pull on it: together they set how far the bogie sits out in the circle
+    assert top[:2] == ["vehicle.geometry.Lx4", "vehicle.suspension.K6"]
