@@ -1,0 +1,1 @@
+controller: {name: skyhook, params: {c_sky: 38410.0}}
