@@ -192,7 +192,9 @@ def test_stop_request_ends_run_as_interrupted_and_sinks_get_every_sample():
 
     r = sim.run(duration=5.0, progress=progress, sinks=[sink])
     assert r.status == "interrupted" and "interrupted at t = " in r.message
-    assert 0.7 < r.meta["time_reached"] < 0.8
+    # passive dampers: MuJoCo steps a flush block (0.5 s) per call, the stop comes at the
+    # end of the block in which it was asked for (some 12 ms of wall time)
+    assert r.meta["time_reached"] == pytest.approx(1.0, abs=1e-9)
     assert sink.rows == r.time.size and sink.poses == r.poses.time.size
 
 

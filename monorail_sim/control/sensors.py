@@ -16,7 +16,6 @@ from its own random stream of the scenario seed, so the same seed gives the same
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal
 
 from monorail_sim.control.contract import Measurements
 
@@ -56,9 +55,13 @@ class Sensors:
         n = 3 * n_accel + 2 * n_dampers
         self._scale = np.concatenate([np.ones(3 * n_accel), np.full(n_dampers, STROKE_SCALE),
                                       np.full(n_dampers, STROKE_RATE_SCALE)])
-        A, B, C, D, _ = signal.cont2discrete(signal.tf2ss(NOISE_NUM, NOISE_DEN), sample_time,
-                                             method="zoh")
-        self._abcd = (float(A[0, 0]), float(B[0, 0]), float(C[0, 0]), float(D[0, 0]))
+        self._abcd = None
+        if noise != "none":  # scipy.signal (0.4-0.7 s, 48 MB to import) only for noise
+            from scipy import signal
+
+            A, B, C, D, _ = signal.cont2discrete(signal.tf2ss(NOISE_NUM, NOISE_DEN),
+                                                 sample_time, method="zoh")
+            self._abcd = (float(A[0, 0]), float(B[0, 0]), float(C[0, 0]), float(D[0, 0]))
         self._state = np.zeros(n)
         self._rng = np.random.default_rng(np.random.SeedSequence([seed, NOISE_STREAM]))
 

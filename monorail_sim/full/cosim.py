@@ -479,7 +479,8 @@ class CoSimulation:
         duration : float, optional
             Recorded time [s]; default ``scenario.end_time`` (the route's end at speed).
         progress : callable, optional
-            Called as ``progress(t, t_end)`` about 20 times a simulated second.
+            Called as ``progress(t, t_end)`` about 20 times a simulated second (with an
+            open-loop controller once per flush block, ``flush_every``).
         record : callable, optional
             ``record(channel_names, units, body_names)`` returns recorders to add to
             ``sinks`` (the protocol of :mod:`monorail_sim.model`).
@@ -583,8 +584,9 @@ class CoSimulation:
                 raise self._settle_error
             i = 0
             while i < n_steps:
-                if open_loop:  # steps in MuJoCo, a progress interval at a time
-                    c = min(every, flush - k, n_steps - i)
+                if open_loop:  # steps in MuJoCo, a flush block at a time (a call costs
+                    # 0.3 ms beyond its steps: one per 50 steps was 6 us a step)
+                    c = min(flush - k, n_steps - i)
                     kept, failure = self._rollout(c, raw_q[k:], raw_s[k:], raw_p[k:],
                                                   pose_every, i, take_pose_of)
                     raw_c[k:k + kept] = self.control.voltage
