@@ -37,8 +37,9 @@ def _compressor(name: str):
     if name == "zstd":
         import zstandard
 
-        # estimate: level 3 (zstd's default) compresses a 1 MiB chunk in ~3 ms
-        return zstandard.ZstdCompressor(level=3).compress
+        # measured on the flagship's 39 chunks (69 MB of records): level 1 compresses them
+        # in 0.13 s to 47.6 MB, level 3 (zstd's default) in 0.25 s to 46.8 MB
+        return zstandard.ZstdCompressor(level=1).compress
     if name == "lz4":
         import lz4.frame
 
