@@ -208,7 +208,9 @@ class Channels:
         T = mo.axes[:, 0]
         for adr in self.accel_adr:
             a = sensordata[:, adr:adr + 3]
-            track = np.einsum("nji,njk,nk->ni", T, R, a)
+            # track axes' components of the world vector R a (two two-operand products:
+            # the three-operand einsum took 160 us a block, these 17)
+            track = np.einsum("nji,nj->ni", T, np.einsum("njk,nk->nj", R, a))
             cols.append(np.column_stack([a, track[:, 1], track[:, 2]]))
         cols.append(sensordata[:, self.tire_cols])
         cols.append(sensordata[:, self.susp_cols])
