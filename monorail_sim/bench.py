@@ -20,21 +20,36 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from monorail_sim.cosim import CoSimulation
+from monorail_sim.full.cosim import CoSimulation
 from monorail_sim.vehicle.mjcf import build_model
 
 
-def _time_steps(model, data, n: int, repeats: int) -> float:
-    """Best wall time of n mj_step calls from the data's state, restored each time."""
+class _Best:
+    """The best wall and CPU time of repeated timings [s] (the CPU time of this process:
+    on a shared machine the wall time also counts the waits for a core)."""
+
+    def __init__(self) -> None:
+        self.wall = self.cpu = float("inf")
+
+    def __enter__(self):
+        self._start = (time.perf_counter(), time.process_time())
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.wall = min(self.wall, time.perf_counter() - self._start[0])
+        self.cpu = min(self.cpu, time.process_time() - self._start[1])
+
+
+def _time_steps(model, data, n: int, repeats: int) -> _Best:
+    """Best wall and CPU time of n mj_step calls from the data's state, restored each time."""
     start_state = np.empty(mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_INTEGRATION))
     mujoco.mj_getState(model, data, start_state, mujoco.mjtState.mjSTATE_INTEGRATION)
-    best = float("inf")
+    best = _Best()
     for _ in range(repeats):
         mujoco.mj_setState(model, data, start_state, mujoco.mjtState.mjSTATE_INTEGRATION)
-        start = time.perf_counter()
-        for _i in range(n):
-            mujoco.mj_step(model, data)
-        best = min(best, time.perf_counter() - start)
+        with best:
+            for _i in range(n):
+                mujoco.mj_step(model, data)
     return best
 
 
@@ -48,7 +63,8 @@ def bench(scenario, seconds: float = 10.0, repeats: int = 3) -> dict:
         ``plugin_step_real_time_factor`` of ``mj_step`` of its model (plugins included)
         and ``bare_real_time_factor`` of ``mj_step`` of the vehicle without plugins, from
         the same settled state; ``overhead_ratio`` = run step time / bare step time and
-        ``plugin_ratio`` = run step time / plugin step time.
+        ``plugin_ratio`` = run step time / plugin step time, all by wall time; ``cpu``: the
+        same figures by this process's CPU time (steadier on a shared machine).
     """
     if not seconds > 0:
         raise ValueError(f"seconds: must be > 0, got {seconds}")
@@ -56,12 +72,11 @@ def bench(scenario, seconds: float = 10.0, repeats: int = 3) -> dict:
     dt = sim.dt
     n = int(round(seconds / dt))
     settled = (sim.data.qpos.copy(), sim.data.qvel.copy(), sim.data.plugin_state.copy())
-    best = float("inf")
+    run = _Best()
     for i in range(repeats):
         fresh = sim if i == 0 else CoSimulation(scenario)
-        start = time.perf_counter()
-        fresh.run(duration=n * dt)
-        best = min(best, time.perf_counter() - start)
+        with run:
+            fresh.run(duration=n * dt)
     model, data = sim.model, mujoco.MjData(sim.model)
     data.qpos[:], data.qvel[:], data.plugin_state[:] = settled
     plugin = _time_steps(model, data, n, repeats)
@@ -70,41 +85,40 @@ def bench(scenario, seconds: float = 10.0, repeats: int = 3) -> dict:
     bare_data = mujoco.MjData(bare_model)
     bare_data.qpos[:], bare_data.qvel[:] = settled[:2]
     bare = _time_steps(bare_model, bare_data, n, repeats)
-    return {
-        "scenario": scenario.name,
-        "physics_step_s": dt,
-        "simulated_s": n * dt,
-        "steps_per_s": n / best,
-        "real_time_factor": n * dt / best,
-        "plugin_step_real_time_factor": n * dt / plugin,
-        "bare_steps_per_s": n / bare,
-        "bare_real_time_factor": n * dt / bare,
-        "overhead_ratio": best / bare,
-        "plugin_ratio": best / plugin,
-    }
+
+    def figures(best: float, plugin: float, bare: float) -> dict:
+        return {"steps_per_s": n / best, "real_time_factor": n * dt / best,
+                "plugin_step_real_time_factor": n * dt / plugin, "bare_steps_per_s": n / bare,
+                "bare_real_time_factor": n * dt / bare, "overhead_ratio": best / bare,
+                "plugin_ratio": best / plugin}
+
+    return {"scenario": scenario.name, "physics_step_s": dt, "simulated_s": n * dt,
+            **figures(run.wall, plugin.wall, bare.wall),
+            "cpu": figures(run.cpu, plugin.cpu, bare.cpu)}
 
 
 _FLAGSHIP = """
 import time
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 import json, sys, warnings
 from pathlib import Path
 warnings.simplefilter("ignore")
 from monorail_sim import scenario
-from monorail_sim import cosim
+from monorail_sim.full import cosim
 from monorail_sim.run import run_scenario
 first = []
 place = cosim.CoSimulation._place
 def timed_place(self):
-    first.append(time.perf_counter())
+    first.append((time.perf_counter(), time.process_time()))
     place(self)
 cosim.CoSimulation._place = timed_place
 sc = scenario.load(sys.argv[1])
 _, summary = run_scenario(sc, Path(sys.argv[2]))
-end = time.perf_counter()
+end, cpu = time.perf_counter(), time.process_time()
 simulated = float(sc.settle) + summary["simulated_time_s"]
-print(json.dumps({"setup_s": first[0] - t0, "run_s": end - first[0], "simulated_s": simulated,
-                  "status": summary["status"]}))
+print(json.dumps({"setup_s": first[0][0] - t0, "run_s": end - first[0][0],
+                  "setup_cpu_s": first[0][1] - c0, "run_cpu_s": cpu - first[0][1],
+                  "simulated_s": simulated, "status": summary["status"]}))
 """
 
 
@@ -114,8 +128,9 @@ def bench_flagship(scenario_path, repeats: int = 3) -> dict:
     ``setup_s``: from the interpreter's start to the first physics step (imports,
     validation, guideway and model); ``run_s``: from there (settling included) to
     ``summary.json`` written, recordings included; ``run_real_time_factor`` = simulated
-    time (settling included) / ``run_s``. The bare ``mj_step`` figure of the same model is
-    :func:`bench`'s.
+    time (settling included) / ``run_s``; ``setup_cpu_s``, ``run_cpu_s`` and
+    ``run_cpu_real_time_factor`` the same by the process's CPU time (all its threads). The
+    bare ``mj_step`` figure of the same model is :func:`bench`'s.
     """
     best: dict | None = None
     for _ in range(repeats):
@@ -129,6 +144,7 @@ def bench_flagship(scenario_path, repeats: int = 3) -> dict:
         if best is None or got["setup_s"] + got["run_s"] < best["setup_s"] + best["run_s"]:
             best = got
     best["run_real_time_factor"] = best["simulated_s"] / best["run_s"]
+    best["run_cpu_real_time_factor"] = best["simulated_s"] / best["run_cpu_s"]
     best["scenario"] = str(scenario_path)
     return best
 

@@ -1,7 +1,7 @@
 // The analytic guideway of a scenario, read from the file the Python side writes
 // (monorail_sim/track/guideway_file.py): alignment nodes with cant and warp, the
 // Gauss-Legendre rule of the clothoid quadrature, and the roughness tables of the six beam
-// surfaces. The same rules as monorail_sim/track/kernels.py, operation for operation.
+// surfaces. The same rules as monorail_sim/track/alignment.py and roughness.py.
 //
 // Frames: world z up; track frame at station s: x along the track, y to the left, z up,
 // canted by the signed cant angle (roll about x, positive raising the left side).
@@ -26,11 +26,18 @@ class Guideway {
   // beam that needs no file).
   static std::shared_ptr<const Guideway> Straight(double x0, double length);
 
+  // Values of a projection (Project's out).
+  static constexpr int kProjection = 12;
   // Project a world point: out = station s [m], y, z in the canted track frame [m],
-  // heading [rad], curvature [1/m], cant [rad], cant rate [rad/m], node index. Newton from
-  // s_guess (node k_guess). False if Newton did not converge or left the route.
+  // heading [rad], curvature [1/m], cant [rad], cant rate [rad/m], node index, and the
+  // cosine and sine of the heading and of the cant. In closed form on straights and
+  // circles (FootPoint), else Newton from s_guess (node k_guess). False if Newton did not
+  // converge or left the route.
   bool Project(double px, double py, double pz, double s_guess, int k_guess,
-               double out[8]) const;
+               double out[kProjection]) const;
+  // The foot point of (px, py) in closed form when the interval k of the start s and the
+  // foot's lie on one straight or circle: s and k moved there, true; else false (Newton).
+  bool FootPoint(double px, double py, double* s, int* k) const;
   // Height [m] and slope dz/ds of roughness row `surface` at station s; false outside.
   bool Roughness(int surface, double s, double* h, double* g) const;
   // Plan position x, y [m] and heading at offset u into interval k.

@@ -7,7 +7,7 @@
 // and the slip velocities; relax the slips (first order, exact update, finite at
 // standstill; states in plugin_state); call the group's tire model; apply the force
 // Fn n + Fx x + Fy y at the contact point and the aligning moment Mz n to the wheel body.
-// The same arithmetic as monorail_sim/contact.py and tires/kernels.py.
+// The same arithmetic as monorail_sim/contact.py and the tire models of monorail_sim/tires/.
 //
 // Contact frame: n the surface's outward normal (from the beam into the tire), x the
 // rolling direction (along the travel direction), y = n x x.
@@ -40,6 +40,8 @@ class GuidewayContact {
   // normal_force, longitudinal_force, lateral_force, aligning_moment, deflection,
   // slip_angle, slip_ratio, contact, station, deflection_rate, v_lat, v_long, v_roll,
   // then the contact frame: point, normal, rolling and lateral direction (3 each).
+  // Python reads them by name from monorail_sim/contact.py SENSOR_BLOCKS (the one table;
+  // the co-simulation checks the sensor's size against it at set-up).
   static constexpr int kBlocks = 25;
   static constexpr int kStatesPerTire = 4;  // u_lat, u_long, station, node (Newton start)
 
