@@ -95,7 +95,7 @@ def margin(case, speed: float, transition: float, vehicle: Path,
     A run that leaves the beam (diverges) lost contact; one that does so before the
     circle's window is -preload.
     """
-    from monorail_sim.cosim import CoSimulation, DivergenceError
+    from monorail_sim.full.cosim import CoSimulation, DivergenceError
     from monorail_sim.tireset import group_params
     from monorail_sim.vehicle.params import load_params
 
