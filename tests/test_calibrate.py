@@ -188,3 +188,16 @@ def test_the_margin_root_is_the_bisected_maximum_speed():
 def maxspeed_tolerance(row) -> float:
     """The width of the bisection's last bracket [m/s]."""
     return (row.lowest_loss - row.dynamic) + 0.01 if row.lowest_loss else 0.06
+
+
+def test_the_shipped_calibrated_file_reads_and_says_what_moved():
+    path = ROOT / "monorail_sim" / "params" / "vehicle_calibrated_table_2_5.yaml"
+    calibrated, default = load_params(path), load_params()
+    moved = {k for k, v in calibrated.sources.items() if v.startswith("calibrated:")}
+    assert moved == {"geometry.Lx4", "suspension.K6", "geometry.Lx3", "geometry.Lz6"}
+    for key in moved:
+        assert "residual 5.3 %" in calibrated.sources[key]
+        assert default.sources[key].startswith("estimate:")  # only estimates were freed
+    same = set(default.sources) - moved
+    assert all(calibrated.sources[k] == default.sources[k] for k in same)
+    assert "was 150000 N/m, source 'estimate: air-spring shear" in path.read_text()

@@ -360,7 +360,13 @@ def write_calibrated(cal: Calibration, best: Point, out: Path) -> dict:
     pset = cal.planner.check(values, "the calibrated values", source=source,
                              comment=comment, scenario=False)
     written = {}
+    study = cal.name + (f", {cal.path.name}" if cal.path else "")
+    head = (f"# Calibrated by `monorail-sim calibrate` ({study}) from"
+            f" {Path(cal.planner.source('vehicle')).name}: the entries it moved say so in\n"
+            "# their source, the value and source they replaced in the comment above them."
+            f" RMS of the targets'\n# relative errors: {best.rms_pct:.2f} %.\n")
     for field_, text in pset.texts.items():
+        text = head + text
         stem_ = cal.spec.output or f"{cal.name}.yaml"
         if field_ != "vehicle":
             stem_ = stem_.replace(".yaml", "") + "_mr_damper.yaml"
