@@ -42,16 +42,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import Field, ValidationError, ValidationInfo, field_validator, model_validator
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from monorail_sim.folder import locked
 from monorail_sim.progress import clock
 from monorail_sim.scenario import Scenario, ScenarioError, load, override, parse_path
 from monorail_sim.scenario.base import StrictModel, quantity, rule_error
-from monorail_sim.scenario.document import read_mapping
+from monorail_sim.scenario.document import read_spec
 from monorail_sim.scenario.errors import format_path
 from monorail_sim.yaml_lines import LineMap
-from monorail_sim.scenario.messages import convert
 from monorail_sim.scenario.schema import check_file_name
 
 # Summary statuses that are results: a rerun keeps them (everything else is redone).
@@ -330,14 +329,8 @@ def loads_sweep(text: str, filename: str = "<string>", max_runs: int | None = No
     max_runs, announce, workers
         As :func:`load_sweep`.
     """
-    data, lines = read_mapping(text, filename, SweepError,
-                               "sweep fields (base, and grid or runs)", _bracket_hint)
-    folder = Path.cwd() if filename.startswith("<") else Path(filename).resolve().parent
-    try:
-        spec = SweepSpec.model_validate(data, context={"base_dir": folder})
-    except ValidationError as exc:
-        problem = convert(exc, SweepSpec, data, lines, filename)
-        raise SweepError(problem.file, problem.line, problem.path, problem.message) from None
+    spec, lines = read_spec(text, filename, SweepSpec, SweepError,
+                            "sweep fields (base, and grid or runs)", _bracket_hint)
     stem = "sweep" if filename.startswith("<") else Path(filename).stem
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -1,17 +1,21 @@
 """The top-level mapping of a user's YAML file, or an error naming its line.
 
-Scenario and sweep files read their text the same way: :func:`read_mapping` parses it with
-the line map (:func:`monorail_sim.yaml_lines.parse`) and turns what is wrong with the
-YAML into the caller's own error class, located by file and line.
+Scenario, sweep and study files read their text the same way: :func:`read_mapping` parses
+it with the line map (:func:`monorail_sim.yaml_lines.parse`) and turns what is wrong with the
+YAML into the caller's own error class, located by file and line; :func:`read_spec` also
+validates it against a schema, with its paths relative to the file's folder.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 
 import yaml
+from pydantic import ValidationError
 
 from monorail_sim.scenario.errors import format_path
+from monorail_sim.scenario.messages import convert
 from monorail_sim.yaml_lines import DocumentError, LineMap, parse
 
 
@@ -79,3 +83,30 @@ def read_mapping(text: str, file: str, error: type, fields: str,
         raise error(file, lines.values[()], "",
                     f"top level must be a mapping of {fields}, got {kind(data)}")
     return data, lines
+
+
+def read_spec(text: str, file: str, model: type, error: type, fields: str,
+              hint: Callable[[str], str] | None = None):
+    """Parse and validate a YAML file's top-level mapping as ``model``.
+
+    Relative paths in it resolve against the file's folder (the working folder for a name
+    like ``<string>``). Parameters as for :func:`read_mapping`, and ``model``, the pydantic
+    schema.
+
+    Returns
+    -------
+    (model instance, LineMap)
+
+    Raises
+    ------
+    error
+        As :func:`read_mapping`, and for the first problem of the validation, at its line.
+    """
+    data, lines = read_mapping(text, file, error, fields, hint)
+    folder = Path.cwd() if file.startswith("<") else Path(file).resolve().parent
+    try:
+        spec = model.model_validate(data, context={"base_dir": folder})
+    except ValidationError as exc:
+        problem = convert(exc, model, data, lines, file)
+        raise error(problem.file, problem.line, problem.path, problem.message) from None
+    return spec, lines

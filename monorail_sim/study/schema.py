@@ -22,13 +22,12 @@ import re
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import ValidationError, ValidationInfo, field_validator, model_validator
+from pydantic import ValidationInfo, field_validator, model_validator
 from pydantic_core import PydanticCustomError
 
 from monorail_sim.scenario import ScenarioError, parse_path
 from monorail_sim.scenario.base import StrictModel, quantity, rule_error
 from monorail_sim.yaml_lines import LineMap
-from monorail_sim.scenario.messages import convert
 from monorail_sim.scenario.schema import SHIPPED_DAMPER, SHIPPED_VEHICLE, check_file_name
 from monorail_sim.study.parameters import split
 
@@ -443,15 +442,9 @@ def read(path, kind: type[StrictModel]) -> tuple[StrictModel, LineMap, str]:
 def reads(text: str, kind: type[StrictModel], file: str = "<string>"):
     """Validate the study of YAML text (see :func:`read`); paths resolve against the file's
     folder (the working folder for ``<string>``)."""
-    from monorail_sim.scenario.document import read_mapping
+    from monorail_sim.scenario.document import read_spec
 
-    data, lines = read_mapping(text, file, StudyError, "study fields")
-    folder = Path.cwd() if file.startswith("<") else Path(file).resolve().parent
-    try:
-        spec = kind.model_validate(data, context={"base_dir": folder})
-    except ValidationError as exc:
-        problem = convert(exc, kind, data, lines, file)
-        raise StudyError(problem.file, problem.line, problem.path, problem.message) from None
+    spec, lines = read_spec(text, file, kind, StudyError, "study fields")
     return spec, lines, file
 
 
