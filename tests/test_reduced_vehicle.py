@@ -144,3 +144,16 @@ def test_a_failing_controller_ends_the_run_keeping_what_came_before():
     assert result.status == "diverged"
     assert "returned" in result.message and "finite voltages" in result.message
     assert 0.49 < result.time[-1] < 0.51
+
+
+def test_uncontrolled_keeps_every_sample_and_the_vehicles_channels():
+    # the dampers removed: no force, and the same channels as a controlled run (Table 4.1's
+    # reductions are against it), every step kept to the end
+    result = reduced.run(rough("uncontrolled"), duration=1.0)
+    assert result.status == "complete" and result.time.size == 1001
+    assert result.meta["time_reached"] == pytest.approx(1.0)
+    for d in names.MR_DAMPERS:
+        assert np.all(result[f"damper/{d}/force"] == 0.0)
+        assert np.all(result[f"damper/{d}/power"] == 0.0)
+    passive = reduced.run(rough("passive"), duration=1.0)
+    assert set(result.names) == set(passive.names)

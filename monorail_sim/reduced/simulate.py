@@ -213,6 +213,11 @@ class ReducedSimulation:
         w[:, self._w_used] = self._wT.T
         return w
 
+    def through(self, D) -> np.ndarray:
+        """``D w_k`` for every sample: (p, N + 1) from a (p, n_w) matrix, over the non-zero
+        disturbances only."""
+        return np.asarray(D, float)[:, self._w_used] @ self._wT
+
     def disturbance(self, k: int) -> np.ndarray:
         """The disturbance vector at sample k, (n_w,)."""
         w = np.zeros(self._nw)

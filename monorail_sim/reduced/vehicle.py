@@ -18,11 +18,13 @@ car-body axes y adds the body roll's g phi (z = track_z to first order). The mod
 longitudinal motion: x reads 0 and is not recorded.
 
 The run starts at the static equilibrium of the track under the car at t = 0 (no settling).
-A controller that removes the dampers (``uncontrolled``) runs the vectorised open loop.
+A controller that removes the dampers (``uncontrolled``) runs the same loop with no damper
+force, so that its run has the same channels.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +32,7 @@ import numpy as np
 from monorail_sim.control import ControlError, ControlLoop
 from monorail_sim.control.design import vehicle_design
 from monorail_sim.dampers import MRDamperSet
-from monorail_sim.model import DivergenceError
+from monorail_sim.model import DivergenceError, write_whole
 from monorail_sim.reduced.elements import GRAVITY
 from monorail_sim.reduced.model import DOF_NAMES, ReducedModel, accelerometer_rows
 from monorail_sim.reduced.simulate import ReducedSimulation
@@ -108,18 +110,16 @@ class ReducedVehicle:
         t_end = float(sc.end_time if duration is None else duration)
         sim = self._simulation(t_end)
         loop, n = self.control, sim.n_steps
-        if not loop.attached:  # no dampers: the vectorised open loop
-            return self._finish(sim, sim.run(meta=self._meta()), None, None, n, "", record)
         m = self.model
-        A, B = m.matrices()[:2]
         nq = len(DOF_NAMES)
         acc_x, acc_f, acc_w = accelerometer_rows(m)  # (6, 30), (6, 6), (6, n_w)
-        w_all = sim.w  # (N + 1, n_w)
-        acc_w_k = acc_w @ w_all.T  # (6, N + 1): the disturbances' share of the readings
-        frame_y = w_all[:, m.disturbance_names.index(f"{names.CAR_BODY}/accel_y")]
-        frame_z = w_all[:, m.disturbance_names.index(f"{names.CAR_BODY}/accel_z")]
+        acc_w_k = sim.through(acc_w)  # (6, N + 1): the disturbances' share of the readings
+        # the moving frame's own specific force, lateral and vertical (rows of the inputs)
+        frame = np.zeros((2, len(m.disturbance_names)))
+        for row, axis in enumerate(("accel_y", "accel_z")):
+            frame[row, m.disturbance_names.index(f"{names.CAR_BODY}/{axis}")] = 1.0
+        frame_y, frame_z = sim.through(frame)
         roll = DOF_NAMES.index(f"{names.CAR_BODY}/roll")
-        del A, B
         dampers = MRDamperSet(sc.dampers.model, self.world.damper_params, n=6,
                               names=tuple(names.MR_DAMPERS))
         na = len(names.ACCELEROMETERS)
@@ -128,9 +128,9 @@ class ReducedVehicle:
         body_y = np.zeros((n + 1, na))
         ctrl = np.zeros((n + 1, loop.values.size))
         accel = np.zeros((na, 3))
-        tension = np.zeros(6)
+        tension, no_force = np.zeros(6), np.zeros(6)
         every = max(1, int(round(0.05 / self.dt)))
-        message, kept = "", n + 1
+        status, message, kept = "complete", "", n + 1
         y = sim.y
         for k in range(n + 1):
             stroke, rate = y[nq:nq + 6], y[nq + 6:nq + 12]
@@ -144,68 +144,62 @@ class ReducedVehicle:
                 try:
                     loop.sample(k * self.dt, accel, stroke, rate)
                 except ControlError as exc:
-                    message, kept = f"diverged at t = {k * self.dt:.4f} s: {exc}", k
+                    status, kept = "diverged", k
+                    message = f"diverged at t = {k * self.dt:.4f} s: {exc}"
                     break
-            force = dampers.step(stroke, rate, loop.voltage, self.dt)
+            if loop.attached:
+                force = dampers.step(stroke, rate, loop.voltage, self.dt)
+                log["voltage"][k], log["power"][k] = dampers.voltage_applied, dampers.power
+            else:  # the dampers removed: no force, no current
+                force = no_force
             log["force"][k], log["voltage_command"][k] = force, loop.voltage
-            log["voltage"][k], log["power"][k] = dampers.voltage_applied, dampers.power
             ctrl[k] = loop.values
             np.negative(force, out=tension)
             if k < n:
                 y = sim.step(tension)
                 if not np.isfinite(y).all():
-                    message, kept = (f"diverged at t = {(k + 1) * self.dt:.4f} s: the state "
-                                     "is not finite"), k + 1
+                    status, kept = "diverged", k + 1
+                    message = (f"diverged at t = {(k + 1) * self.dt:.4f} s: the state is not"
+                               " finite")
                     break
             if progress is not None and k % every == 0:
                 progress(k * self.dt, t_end)
             if self.stop_requested:
-                message, kept = f"interrupted at t = {k * self.dt:.4f} s", k + 1
+                status, kept = "interrupted", k + 1
+                message = f"interrupted at t = {k * self.dt:.4f} s"
                 break
-        result = sim.result(self._meta())
-        series = {f"damper/{d}/{q}": log[q][:, j] for q in _DAMPER_UNITS
+        # (values, unit) of the channels the vehicle records and the linear model has not
+        series = {f"damper/{d}/{q}": (log[q][:kept, j], unit) for q, unit in _DAMPER_UNITS.items()
                   for j, d in enumerate(names.MR_DAMPERS)}
         for i, acc in enumerate(names.ACCELEROMETERS):
             base = f"{names.CAR_BODY}/{acc}"
-            series[f"{base}/y"], series[f"{base}/z"] = body_y[:, i], accel_log[:, i, 1]
-            series[f"{base}/track_y"] = accel_log[:, i, 0]
-            series[f"{base}/track_z"] = accel_log[:, i, 1]
-        for i, s in enumerate(loop.states):
-            series[f"controller/{s}"] = ctrl[:, i]
-        return self._finish(sim, result, series, dampers, kept, message, record)
+            for axis, values in (("y", body_y[:, i]), ("z", accel_log[:, i, 1]),
+                                 ("track_y", accel_log[:, i, 0]),
+                                 ("track_z", accel_log[:, i, 1])):
+                series[f"{base}/{axis}"] = (values[:kept], "m/s^2")
+        for i, (s, unit) in enumerate(zip(loop.states, loop.state_units())):
+            series[f"controller/{s}"] = (ctrl[:kept, i], unit)
+        result = sim.result(self._meta())
+        if kept < result.time.size:  # the step that failed (or was not taken) is not kept
+            result = result.window(-np.inf, (kept - 0.5) * self.dt)
+        return self._finish(result, series, dampers, status, message, record)
 
-    def _finish(self, sim, result, series, dampers, kept, message, record):
-        """The run's RunResult: its channels renamed as the vehicle's, cut at ``kept``."""
-        import dataclasses
-
+    def _finish(self, result, series, dampers, status, message, record):
+        """The run's RunResult, with the vehicle's damper and accelerometer channels."""
         channels, units = dict(result.channels), dict(result.units)
         for d in names.MR_DAMPERS:  # the vehicle's name of the stroke rate
             channels[f"damper/{d}/velocity"] = channels.pop(f"damper/{d}/stroke_rate")
             units[f"damper/{d}/velocity"] = units.pop(f"damper/{d}/stroke_rate")
-            if series is None:  # no dampers: the open loop's zero forces
-                channels[f"damper/{d}/force"] = np.zeros(result.time.size)
-        for key, values in (series or {}).items():
-            channels[key] = values[:result.time.size]
-            units[key] = (_DAMPER_UNITS.get(key.rsplit("/", 1)[-1])
-                          or ("m/s^2" if key.startswith(names.CAR_BODY) else
-                              dict(zip(self.control.states,
-                                       self.control.state_units())).get(
-                                  key.split("/", 1)[1], "-")))
+        for key, (values, unit) in series.items():
+            channels[key], units[key] = values, unit
         meta = dict(result.meta)
-        if dampers is not None:
-            meta["voltage_clipped_samples"] = [int(c) for c in dampers.clipped_count]
-        meta["time_reached"] = float((kept - 1) * self.dt) if kept else 0.0
-        status = result.status
-        if message:
-            status = "interrupted" if message.startswith("interrupted") else "diverged"
+        meta["voltage_clipped_samples"] = [int(c) for c in dampers.clipped_count]
+        meta["time_reached"] = float(result.time[-1]) if result.time.size else 0.0
+        if status == "complete":  # the linear model's own check: every output finite
+            status, message = result.status, result.message
         out = dataclasses.replace(result, channels=channels, units=units, meta=meta,
-                                  status=status, message=message or result.message)
-        if kept < result.time.size:
-            out = out.window(-np.inf, (kept - 0.5) * self.dt)
-            out = dataclasses.replace(out, status=status, message=message)
+                                  status=status, message=message)
         if record is not None:
-            from monorail_sim.model import write_whole
-
             write_whole(record, out, ())
         if out.status == "diverged":
             raise DivergenceError(out.message, out)
