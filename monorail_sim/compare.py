@@ -215,15 +215,22 @@ def compare(scenario, out: Path | None = None, duration: float | None = None) ->
         If the full model diverges (its ``result`` holds what it computed).
     """
     from monorail_sim import reduced
+    from monorail_sim import registry
     from monorail_sim.full.cosim import CoSimulation
+    from monorail_sim.model import DivergenceError
+    from monorail_sim.world import World
 
     sc = _load(scenario)
+    world = World.build(sc)  # one guideway and parameter set for both models
     t0 = time.perf_counter()
-    sim = CoSimulation(sc)
+    sim = CoSimulation(sc, world=world)
     full = sim.run(duration=duration)
     wall_full = time.perf_counter() - t0
     t0 = time.perf_counter()
-    red = reduced.run(sc, params=sim.params, duration=duration)
+    try:
+        red = reduced.ReducedVehicle(sc, world, registry.controller(sc.controller)).run(duration)
+    except DivergenceError as exc:  # compared as far as it got
+        red = exc.result
     wall_red = time.perf_counter() - t0
     t, f, r = _deviations(full, red)
     t_end = window_end(sc, sim.params, float(t[-1]))
@@ -326,9 +333,8 @@ def bench_reduced(scenario, repeats: int = 3) -> dict:
         raise ValueError(f"repeats: must be an integer >= 1, got {repeats!r}")
     sc = _load(scenario)
     params = load_params(sc.vehicle)
-    result = reduced.run(sc, params=params)  # warm-up: numba compilation
     walls, builds, runs = [], [], []
-    for _ in range(repeats):
+    for _ in range(repeats + 1):  # the first is the warm-up (numba's compilation)
         start = time.perf_counter()
         model = reduced.ReducedModel.from_params(params, speed=sc.speed,
                                                  side_preload=float(sc.preload))
@@ -340,6 +346,7 @@ def bench_reduced(scenario, repeats: int = 3) -> dict:
         walls.append(done - start)
         builds.append(built - start)
         runs.append(done - built)
+    walls, builds, runs = walls[1:], builds[1:], runs[1:]
     best = int(np.argmin(walls))
     simulated = float(result.time[-1])
     steps = int(result.time.size - 1)
