@@ -5,7 +5,8 @@ the plugins and the block recording; no files), MuJoCo's ``mj_step`` of the same
 from the same settled state (``plugin_step``: the physics with its plugins), and
 ``mj_step`` of the same vehicle with every plugin removed (``bare``: bodies, joints and
 accelerometers): ``overhead_ratio`` = co-simulation / bare, the figure of issue 12, and
-``plugin_ratio`` = co-simulation / plugin_step, what the Python loop adds to MuJoCo.
+``plugin_ratio`` = co-simulation / plugin_step, what the Python loop adds to MuJoCo. All
+three run with MuJoCo's profiling timer off, as a run does (``engine.step_timer_off``).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from monorail_sim.engine import step_timer_off
 from monorail_sim.full.cosim import CoSimulation
 from monorail_sim.vehicle.mjcf import build_model
 
@@ -40,6 +42,7 @@ class _Best:
         self.cpu = min(self.cpu, time.process_time() - self._start[1])
 
 
+@step_timer_off()
 def _time_steps(model, data, n: int, repeats: int) -> _Best:
     """Best wall and CPU time of n mj_step calls from the data's state, restored each time."""
     start_state = np.empty(mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_INTEGRATION))

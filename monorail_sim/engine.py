@@ -5,12 +5,17 @@ through the ``mujoco.plugins`` entry point (``monorail_plugins.load``). The libr
 struct layouts are those of the MuJoCo headers it was built with, so it registers nothing
 under another MuJoCo, and :func:`register` says how to rebuild.
 
+:func:`step_timer_off` switches MuJoCo's profiling timer off around a run.
+
 Plugins: ``monorail.bushing`` (the secondary suspension's linear bushings),
 ``monorail.mr_damper`` (the MR dampers, actuators on tendons; ``ctrl`` = voltage).
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import functools
 from pathlib import Path
 
 import mujoco
@@ -56,3 +61,31 @@ def register() -> Path:
         raise PluginLibraryError(f"{path} did not register its plugins")
     mujoco.mj_loadPluginLibrary(str(path))
     return path
+
+
+@functools.cache
+def _timer_slot() -> ctypes.c_void_p:
+    """MuJoCo's global ``mjcb_time`` (mujoco.h) in the library the bindings loaded."""
+    library = Path(mujoco.__file__).parent / f"libmujoco.so.{mujoco.mj_versionString()}"
+    return ctypes.c_void_p.in_dll(ctypes.CDLL(str(library)), "mjcb_time")
+
+
+@contextlib.contextmanager
+def step_timer_off():
+    """MuJoCo's profiling timer off inside the block, restored after it.
+
+    The Python bindings install a timer (``mjcb_time``) at ``import mujoco`` that MuJoCo
+    calls around every stage of a step to fill ``MjData.timer``; nothing in a run reads
+    ``timer``, and the calls (``clock_gettime``) took 1.2 us of the vehicle's 11-12 us
+    step (perf, 21 December 2026). ``mujoco.set_mjcb_time(None)`` puts the bindings' timer
+    back, so the global is written directly. It is process-global: a run in a thread of
+    a process that profiles in another would see no timings meanwhile (runs here are
+    processes, not threads).
+    """
+    slot = _timer_slot()
+    saved = slot.value
+    slot.value = None
+    try:
+        yield
+    finally:
+        slot.value = saved

@@ -118,3 +118,28 @@ def test_guideway_file_errors_name_the_file(guideway, tmp_path):
             path.write_bytes(content)
         with pytest.raises(ValueError, match=f"guideway file '{path}': {expected[name]}"):
             _contact_model(path)
+
+
+def test_step_timer_off_stops_the_profiling_timer_and_restores_it():
+    # MuJoCo fills d.timer only through mjcb_time: off, the steps leave it at zero, and the
+    # physics is the same bit for bit (the timer only reads the clock)
+    m = mujoco.MjModel.from_xml_path(str(ROOT / "mjcf" / "monorail.xml"))
+    runs = []
+    for timer in (True, False):
+        d = mujoco.MjData(m)
+        mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+        if timer:
+            for _ in range(20):
+                mujoco.mj_step(m, d)
+        else:
+            with engine.step_timer_off():
+                for _ in range(20):
+                    mujoco.mj_step(m, d)
+        runs.append((d.qpos.copy(), d.timer[mujoco.mjtTimer.mjTIMER_STEP].number,
+                     d.timer[mujoco.mjtTimer.mjTIMER_STEP].duration))
+    assert runs[0][1] == runs[1][1] == 20  # MuJoCo still counts the steps
+    assert runs[0][2] > 0 and runs[1][2] == 0
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    d = mujoco.MjData(m)  # restored after the block
+    mujoco.mj_step(m, d)
+    assert d.timer[mujoco.mjtTimer.mjTIMER_STEP].duration > 0

@@ -27,7 +27,7 @@ import mujoco
 import mujoco.rollout as rollout
 import numpy as np
 
-from monorail_sim import contact, drive, registry
+from monorail_sim import contact, drive, engine, registry
 from monorail_sim.dampers import actuator as damper_actuator
 from monorail_sim.control import ControlError, ControlLoop
 from monorail_sim.control.design import vehicle_design
@@ -322,6 +322,7 @@ class CoSimulation:
         k2 = p.tires.running.K2
         return {b: (p.body.mass * share[b] + p.bogie.mass) * grav / (4 * k2) for b in names.BOGIES}
 
+    @engine.step_timer_off()
     def _place(self) -> None:
         """Static equilibrium at speed at the start of the run-in, then settle."""
         m, d = self.model, self.data
@@ -470,6 +471,7 @@ class CoSimulation:
         """Bodies whose world poses are recorded: car body, bogies, then every wheel."""
         return BODIES + tuple(self.tires.names)
 
+    @engine.step_timer_off()
     def run(self, duration: float | None = None, progress=None, record=None, sinks=(),
             flush_every: float = 0.5) -> RunResult:
         """Run from t = 0 for ``duration`` seconds (default: the scenario's) and record.
