@@ -447,8 +447,9 @@ def test_signal_during_settling_stops_the_run_within_a_second(tmp_path, signame)
     import signal
     import time
 
-    # settle 200 s: 200 000 steps, about 15 s of settling, before anything is recorded
-    proc, out = _start_run(tmp_path, BASE.replace("settle: 0.2", "settle: 200"))
+    # settle 900 s: 900 000 steps, 10 s and more of settling at 80 000 steps a second,
+    # before anything is recorded
+    proc, out = _start_run(tmp_path, BASE.replace("settle: 0.2", "settle: 900"))
     _wait_for(lambda: _status(out).get("status") == "running", proc)
     time.sleep(2.5)  # past the set-up (about 1.5 s), well inside the settling
     took, output = _stop(proc, getattr(signal, signame), out)

@@ -1,12 +1,15 @@
 """The full vehicle's recorded channels, derived from its model and computed in blocks.
 
-Every physics step the loop keeps three raw rows: the state it started from (``qpos``),
-``sensordata`` of the step (MuJoCo computes the sensors from the step's start state) and
-``plugin_state`` after it (the dampers' applied voltage and coil power), plus the voltage
-command and the controller's logged states held over the step. :meth:`Channels.rows` turns
-a block of them into the recorded rows at once, in numpy: no per-step Python beyond three
-copies. The columns and where each comes from are read from the model by sensor name, so
-the layout is kept in one place.
+Every physics step the loop keeps two raw rows: ``sensordata`` of the step (MuJoCo
+computes the sensors from the step's start state) and ``plugin_state`` after it (the
+dampers' applied voltage and coil power), plus the voltage command and the controller's
+logged states held over the step. :meth:`Channels.rows` gathers a block of them into the
+recorded rows at once: every column is a sensor's value (the bodies' motion relative to
+the track is the ``monorail.track_motion`` sensor's, see :func:`track_motion_config`),
+the plugin state, the command or the controller's. The columns and where each comes from
+are read from the model by sensor name, so the layout is kept in one place.
+:func:`body_motion` is the same motion in numpy, for any rows of ``qpos`` (the tests hold
+the sensor to it).
 
 Columns (SI units): for the car body and both bogies ``station, lateral, vertical, roll,
 pitch, yaw`` relative to the track (the body's reference point projected onto the track,
@@ -29,6 +32,7 @@ import numpy as np
 from monorail_sim.track.alignment import ProjectionError
 from monorail_sim import contact as contact_sensor
 from monorail_sim.vehicle import names
+from monorail_sim.vehicle.mjcf import TRACK_INSTANCE, config_numbers
 
 BODIES = (names.CAR_BODY,) + names.BOGIES
 MOTIONS = ("station", "lateral", "vertical", "roll", "pitch", "yaw")
@@ -54,7 +58,8 @@ def quat_to_mat(q: np.ndarray) -> np.ndarray:
 class Motion:
     """Bodies relative to the track, per row: (N, 3 bodies) arrays.
 
-    ``axes`` (N, 3, 3, 3): the canted track axes (columns t, ey, ez) at each body's station.
+    ``axes`` (N, 3, 3, 3): the canted track axes (columns t, ey, ez) at each body's station
+    (None from the sensor: :meth:`Channels.motion`).
     ``ok`` (N,): every body projected onto the route (False where a position is not finite
     or off the route).
     """
@@ -65,8 +70,30 @@ class Motion:
     roll: np.ndarray
     pitch: np.ndarray
     yaw: np.ndarray
-    axes: np.ndarray
+    axes: np.ndarray | None
     ok: np.ndarray
+
+
+def track_motion_config(guideway_file=None, straight_beam=None) -> dict[str, str]:
+    """Configuration of the ``monorail.track_motion`` sensor of the recorded bodies.
+
+    Parameters
+    ----------
+    guideway_file : path-like, optional
+        The scenario's guideway file.
+    straight_beam : (float, float), optional
+        Instead: a straight level test beam, start x and length [m].
+
+    Returns
+    -------
+    dict
+        The car body and both bogies, and the three floor accelerometers (expressed in
+        the track axes at the car body's station).
+    """
+    where = ({"guideway_file": str(guideway_file)} if straight_beam is None
+             else {"straight_beam_m": config_numbers(straight_beam)})
+    return {**where, "bodies": " ".join(BODIES),
+            "accelerometers": " ".join(f"{names.CAR_BODY}/{a}" for a in names.ACCELEROMETERS)}
 
 
 def body_motion(alignment, qpos: np.ndarray, qpos_adr: np.ndarray, s_guess=None) -> Motion:
@@ -110,12 +137,12 @@ def body_motion(alignment, qpos: np.ndarray, qpos_adr: np.ndarray, s_guess=None)
 
 
 class Channels:
-    """The recorded columns of a full-vehicle model and how to compute them from blocks.
+    """The recorded columns of a full-vehicle model and how to gather them from blocks.
 
     Parameters
     ----------
     model : mujoco.MjModel
-        The vehicle with its plugins (contact, bushings, dampers, drive).
+        The vehicle with its plugins (contact, bushings, dampers, drive, track motion).
     tire_names : sequence of str
         Wheel names in the contact plugin's order.
     element_names : sequence of str
@@ -134,24 +161,40 @@ class Channels:
         self.run_in = float(run_in)
         self.qpos_adr = np.array([m.jnt_qposadr[m.joint(names.free_joint(b)).id]
                                   for b in BODIES])
-        self.accel_adr = np.array([m.sensor(f"{names.CAR_BODY}/{a}").adr[0]
-                                   for a in names.ACCELEROMETERS])
+        nb, na = len(BODIES), len(names.ACCELEROMETERS)
+        track = m.sensor(TRACK_INSTANCE)
+        if int(track.dim[0]) != len(MOTIONS) * nb + 3 * na + 1:
+            raise RuntimeError(f"the track-motion sensor has {int(track.dim[0])} values, "
+                               f"expected {len(MOTIONS) * nb + 3 * na + 1}")
+        t0 = int(track.adr[0])
+        self._motion = slice(t0, t0 + len(MOTIONS) * nb)
+        self._motion_status = t0 + len(MOTIONS) * nb + 3 * na
+        accel_adr = [int(m.sensor(f"{names.CAR_BODY}/{a}").adr[0]) for a in names.ACCELEROMETERS]
+        accel_cols = []
+        for j, adr in enumerate(accel_adr):
+            track_axes = t0 + len(MOTIONS) * nb + 3 * j
+            accel_cols += [adr, adr + 1, adr + 2, track_axes + 1, track_axes + 2]
         contact = m.sensor("guideway")
         nt = len(tire_names)
-        self.tire_cols = int(contact.adr[0]) + np.array(
+        tire_cols = int(contact.adr[0]) + np.array(
             [contact_sensor.sensor_block(q) * nt + i for q, _ in TIRE_QUANTITIES
              for i in range(nt)])
-        self.susp_cols = np.array(
+        susp_cols = np.array(
             [m.sensor(f"suspension/{e}").adr[0] + k for q in (0, 6) for e in element_names
              for k in range(q, q + 3)])
         self.damper = damper
-        # Newton starts of the bodies' projections: the stations of their running tires
-        running = [[i for i, w in enumerate(tire_names) if w.startswith(f"{b}/run")]
-                   for b in names.BOGIES]
-        station = contact_sensor.sensor_block("station") * nt
-        self.guess_cols = [int(contact.adr[0]) + station + np.array(r) for r in running]
+        # the columns taken from sensordata, in order; the stations and strokes are
+        # shifted to the route's stations and the installed lengths
+        self._sensor_cols = np.concatenate([
+            np.arange(self._motion.start, self._motion.stop), accel_cols, tire_cols, susp_cols,
+            damper.sensors[:, 0], damper.sensors[:, 1], damper.sensors[:, 2]]).astype(np.int64)
+        self._station_cols = len(MOTIONS) * np.arange(nb)
+        first_stroke = self._sensor_cols.size - 3 * len(names.MR_DAMPERS)
+        self._stroke_cols = first_stroke + np.arange(len(names.MR_DAMPERS))
+        self._state_cols = np.concatenate([damper.index("voltage"),
+                                           damper.index("power")]).astype(np.int64)
         drive = m.sensor("drive")
-        self.drive_cols = int(drive.adr[0]) + np.arange(2)
+        self._drive_cols = int(drive.adr[0]) + np.arange(2)
         out, units = [], []
         for body in BODIES:
             out += [f"{body}/{q}" for q in MOTIONS]
@@ -175,16 +218,19 @@ class Channels:
         units += ["m/s", "N"]
         self.names, self.units = out, units
 
-    def rows(self, alignment, qpos, sensordata, plugin_state, command,
-             controller) -> tuple[np.ndarray, Motion]:
-        """The recorded rows (N, columns) of a block of raw rows, and the bodies' motion.
+    def motion(self, sensordata: np.ndarray) -> Motion:
+        """The bodies' motion relative to the track in rows (N, nsensordata) of sensordata
+        (the track-motion sensor's; stations the alignment's, ``axes`` not given)."""
+        n, nb = sensordata.shape[0], len(BODIES)
+        block = sensordata[:, self._motion].reshape(n, nb, len(MOTIONS))
+        ok = (sensordata[:, self._motion_status] < 0) & np.isfinite(block).all(axis=(1, 2))
+        return Motion(*(block[:, :, k] for k in range(len(MOTIONS))), axes=None, ok=ok)
+
+    def rows(self, sensordata, plugin_state, command, controller) -> np.ndarray:
+        """The recorded rows (N, columns) of a block of raw rows.
 
         Parameters
         ----------
-        alignment : Alignment
-            The run's alignment (run-in stations).
-        qpos : numpy.ndarray
-            (N, nq) the state each step started from.
         sensordata : numpy.ndarray
             (N, nsensordata) of each step.
         plugin_state : numpy.ndarray
@@ -193,34 +239,11 @@ class Channels:
             (N, 6) the damper voltage commands held over each step [V].
         controller : numpy.ndarray
             (N, n_states) the controller's logged states.
-
-        The bodies' projections start from the stations of their running tires (the
-        contact plugin's), so Newton takes a step or two.
         """
-        n = qpos.shape[0]
-        bogies = [sensordata[:, c].mean(axis=1) for c in self.guess_cols]
-        guess = np.column_stack([0.5 * (bogies[0] + bogies[1])] + bogies)
-        mo = body_motion(alignment, qpos, self.qpos_adr, np.nan_to_num(guess))
-        cols = [np.stack([mo.station[:, i] - self.run_in, mo.lateral[:, i], mo.vertical[:, i],
-                          mo.roll[:, i], mo.pitch[:, i], mo.yaw[:, i]], axis=1)
-                for i in range(len(BODIES))]
-        R = quat_to_mat(qpos[:, self.qpos_adr[0] + 3:self.qpos_adr[0] + 7])
-        T = mo.axes[:, 0]
-        for adr in self.accel_adr:
-            a = sensordata[:, adr:adr + 3]
-            # track axes' components of the world vector R a (two two-operand products:
-            # the three-operand einsum took 160 us a block, these 17)
-            track = np.einsum("nji,nj->ni", T, np.einsum("njk,nk->nj", R, a))
-            cols.append(np.column_stack([a, track[:, 1], track[:, 2]]))
-        cols.append(sensordata[:, self.tire_cols])
-        cols.append(sensordata[:, self.susp_cols])
-        dm = self.damper
-        cols.append(sensordata[:, dm.sensors[:, 0]] - dm.installed_length)
-        cols.append(sensordata[:, dm.sensors[:, 1]])
-        cols.append(sensordata[:, dm.sensors[:, 2]])
-        cols.append(command)
-        cols.append(plugin_state[:, dm.index("voltage")])
-        cols.append(plugin_state[:, dm.index("power")])
-        cols.append(controller.reshape(n, -1))
-        cols.append(sensordata[:, self.drive_cols])
-        return np.concatenate(cols, axis=1), mo
+        n = sensordata.shape[0]
+        cols = sensordata[:, self._sensor_cols]
+        cols[:, self._station_cols] -= self.run_in
+        cols[:, self._stroke_cols] -= self.damper.installed_length
+        return np.concatenate([cols, command, plugin_state[:, self._state_cols],
+                               controller.reshape(n, -1), sensordata[:, self._drive_cols]],
+                              axis=1)

@@ -31,7 +31,7 @@ from monorail_sim import contact, drive, engine, registry
 from monorail_sim.dampers import actuator as damper_actuator
 from monorail_sim.control import ControlError, ControlLoop
 from monorail_sim.control.design import vehicle_design
-from monorail_sim.full.channels import Channels, body_motion
+from monorail_sim.full.channels import Channels, body_motion, track_motion_config
 from monorail_sim.model import DivergenceError
 from monorail_sim.result import ChannelBuffer, Poses, RunResult
 from monorail_sim.suspension import SuspensionElements
@@ -40,7 +40,8 @@ from monorail_sim.track import guideway_file
 from monorail_sim.track import kernels as track_kernels
 from monorail_sim.track.alignment import Alignment
 from monorail_sim.vehicle import names
-from monorail_sim.vehicle.mjcf import CONTACT_INSTANCE, DRIVE_INSTANCE, WIND_INSTANCE, build_model
+from monorail_sim.vehicle.mjcf import (CONTACT_INSTANCE, DRIVE_INSTANCE, TRACK_INSTANCE,
+                                       WIND_INSTANCE, build_model)
 from monorail_sim.world import World
 
 # Run-in ahead of the settling start: the rear guide tires stand Lx2 + Lx4 = 6.05 m behind
@@ -168,7 +169,8 @@ class CoSimulation:
         Returns
         -------
         dict
-            ``contact``, ``wind`` (None in calm air), ``drive``: the keyword arguments of
+            ``contact``, ``wind`` (None in calm air), ``drive``, ``track`` (the bodies'
+            motion relative to the track, a sensor): the keyword arguments of
             ``vehicle.mjcf.build_model`` and ``build_scene_mjcf``.
         """
         sw, running = self.switches, self.tires.slices["running"]
@@ -179,6 +181,7 @@ class CoSimulation:
                                          [f"{w}/spin" for w in self.tires.names[running]],
                                          float(self.scenario.speed), guideway,
                                          traction=sw.drive),
+            "track": track_motion_config(guideway),
         }
 
     # -- set-up -------------------------------------------------------------------------
@@ -278,6 +281,8 @@ class CoSimulation:
         # the drive's sensor (speed, traction force) and state (integral, Newton start)
         self._drive_out = self._sensor(DRIVE_INSTANCE, len(drive.SENSOR))
         self.drive_state = self._plugin_state(DRIVE_INSTANCE, len(drive.STATE))
+        # the track-motion sensor's Newton starts (station, node per body)
+        self._track_state = self._plugin_state(TRACK_INSTANCE, 2 * len(BODIES)).reshape(-1, 2)
         # the crosswind's sensor: force, moment, V_rel, |beta|, ground speed, first uncovered
         self._wind_out = self._sensor(WIND_INSTANCE, 10) if self.wind else None
         self._wind_state = self._plugin_state(WIND_INSTANCE, 3) if self.wind else None
@@ -337,6 +342,7 @@ class CoSimulation:
             d.qpos[adr + 2] -= np.mean(list(sag.values())) if body == names.CAR_BODY else sag[body]
             d.qvel[dof:dof + 3] = (v, 0.0, 0.0)
         self._newton_start[:] = RUN_IN_MARGIN
+        self._track_state[:, 0] = RUN_IN_MARGIN
         self.drive_state[1] = RUN_IN_MARGIN
         if self.wind:
             self._wind_state[0] = RUN_IN_MARGIN
@@ -364,13 +370,13 @@ class CoSimulation:
             if remaining:
                 self.step()
                 remaining -= 1
-            raw = [np.empty((SETTLE_BLOCK, n)) for n in (m.nq, m.nsensordata, m.npluginstate)]
+            raw = [np.empty((SETTLE_BLOCK, n)) for n in (m.nsensordata, m.npluginstate)]
             while remaining > 0:
                 k = min(SETTLE_BLOCK, remaining)
                 kept, failure = self._rollout(k, *raw, k + 1, 0, None)
                 if failure is not None:
                     raise _Diverged(failure)
-                self._check_motion(self.motion(raw[0][check - 1:kept:check]))
+                self._check_motion(self.record.motion(raw[0][check - 1:kept:check]))
                 remaining -= k
         self._warn_wind()
 
@@ -518,7 +524,6 @@ class CoSimulation:
         flush = max(1, int(round(flush_every / self.dt)))
         m, d = self.model, self.data
         # the raw rows of one block (channels.py computes the recorded rows from them)
-        raw_q = np.empty((flush, m.nq))
         raw_s = np.empty((flush, m.nsensordata))
         raw_p = np.empty((flush, m.npluginstate))
         raw_c = np.empty((flush, self.control.voltage.size))
@@ -541,8 +546,8 @@ class CoSimulation:
             if k == 0:
                 return
             t0 = buf.count
-            rows, mo = self.record.rows(self.alignment, raw_q[:k], raw_s[:k], raw_p[:k],
-                                        raw_c[:k], raw_k[:k])
+            rows = self.record.rows(raw_s[:k], raw_p[:k], raw_c[:k], raw_k[:k])
+            mo = self.record.motion(raw_s[:k])
             bad = self._check_motion(mo, raise_now=False)
             keep = k if bad < 0 else bad
             buf.data[t0:t0 + keep] = rows[:keep]
@@ -589,7 +594,7 @@ class CoSimulation:
                 if open_loop:  # steps in MuJoCo, a flush block at a time (a call costs
                     # 0.3 ms beyond its steps: one per 50 steps was 6 us a step)
                     c = min(flush - k, n_steps - i)
-                    kept, failure = self._rollout(c, raw_q[k:], raw_s[k:], raw_p[k:],
+                    kept, failure = self._rollout(c, raw_s[k:], raw_p[k:],
                                                   pose_every, i, take_pose_of)
                     raw_c[k:k + kept] = self.control.voltage
                     raw_k[k:k + kept] = self.control.values
@@ -598,7 +603,6 @@ class CoSimulation:
                     if failure is not None:
                         raise _Diverged(failure)
                 else:
-                    raw_q[k] = d.qpos
                     self.step()
                     raw_s[k] = d.sensordata
                     raw_p[k] = d.plugin_state
@@ -639,12 +643,12 @@ class CoSimulation:
             raise DivergenceError(message, result)
         return result
 
-    def _rollout(self, k: int, raw_q, raw_s, raw_p, pose_every: int, done: int,
+    def _rollout(self, k: int, raw_s, raw_p, pose_every: int, done: int,
                  take_pose) -> tuple[int, str | None]:
         """k steps with the held damper voltages in one ``mujoco.rollout``.
 
-        Fills the raw rows (the state each step started from, its sensordata, the plugin
-        state after it) and the pose rows, and checks every step as :meth:`step` does.
+        Fills the raw rows (each step's sensordata, the plugin state after it) and the pose
+        rows, and checks every step as :meth:`step` does.
 
         Returns
         -------
@@ -659,8 +663,6 @@ class CoSimulation:
         state, sens = rollout.rollout(m, d, start, d.ctrl[None, None, :].copy(), nstep=k)
         state, sens = state[0], sens[0]
         q, p = self._state_slices
-        raw_q[0] = start[q]  # (the rollout leaves d at its last step)
-        raw_q[1:k] = state[:k - 1, q]
         raw_s[:k] = sens
         raw_p[:k] = state[:, p]
         status = sens[:, self._contact_status]

@@ -62,6 +62,9 @@ WIND_PLUGIN = "monorail.crosswind"
 WIND_INSTANCE = "crosswind"
 DRIVE_PLUGIN = "monorail.drive"
 DRIVE_INSTANCE = "drive"
+# The bodies' and accelerometers' motion relative to the track (a sensor plugin).
+TRACK_PLUGIN = "monorail.track_motion"
+TRACK_INSTANCE = "track_motion"
 
 _TIRE_CLASS = {"running": "running_tire", "guide": "guide_tire", "stabilizing": "stab_tire"}
 
@@ -85,8 +88,8 @@ def _to_text(root: ET.Element) -> str:
 
 
 def build_mjcf(params: VehicleParams, contact: dict[str, str] | None = None,
-               wind: dict[str, str] | None = None, drive: dict[str, str] | None = None, *,
-               dampers: damper_actuator.Setup | None = None,
+               wind: dict[str, str] | None = None, drive: dict[str, str] | None = None,
+               track: dict[str, str] | None = None, *, dampers: damper_actuator.Setup | None = None,
                engine_plugins: bool = True) -> str:
     """Generate the MJCF text of the vehicle model.
 
@@ -104,6 +107,9 @@ def build_mjcf(params: VehicleParams, contact: dict[str, str] | None = None,
     drive : dict, optional
         Configuration of a ``monorail.drive`` instance (``drive``, with the sensor
         ``drive``), as :func:`monorail_sim.drive.plugin_config` gives it.
+    track : dict, optional
+        Configuration of a ``monorail.track_motion`` sensor (``track_motion``), as
+        :func:`monorail_sim.full.channels.track_motion_config` gives it.
     dampers : monorail_sim.dampers.actuator.Setup, optional
         The MR dampers' model and parameters; the shipped LuGre dampers when omitted.
     engine_plugins : bool, optional
@@ -169,7 +175,8 @@ def build_mjcf(params: VehicleParams, contact: dict[str, str] | None = None,
     if engine_plugins:
         _plugins(root, sensor, p, {CONTACT_PLUGIN: (CONTACT_INSTANCE, contact),
                                    WIND_PLUGIN: (WIND_INSTANCE, wind),
-                                   DRIVE_PLUGIN: (DRIVE_INSTANCE, drive)},
+                                   DRIVE_PLUGIN: (DRIVE_INSTANCE, drive),
+                                   TRACK_PLUGIN: (TRACK_INSTANCE, track)},
                  dampers or damper_actuator.Setup())
     return _to_text(root)
 
@@ -331,7 +338,8 @@ def _bogie_visual(body: ET.Element, p: VehicleParams) -> None:
 def build_scene_mjcf(params: VehicleParams, vehicle_file: str = "monorail.xml",
                      contact: dict[str, str] | None = None, start=None, beam=None,
                      comment: str | None = None, wind: dict[str, str] | None = None,
-                     drive: dict[str, str] | None = None) -> str:
+                     drive: dict[str, str] | None = None,
+                     track: dict[str, str] | None = None) -> str:
     """Generate a scene: the vehicle, light, floor and its beam.
 
     Parameters
@@ -347,6 +355,8 @@ def build_scene_mjcf(params: VehicleParams, vehicle_file: str = "monorail.xml",
         The crosswind plugin's configuration, as for :func:`build_mjcf`.
     drive : dict, optional
         The drive plugin's configuration, as for :func:`build_mjcf`.
+    track : dict, optional
+        The track-motion sensor's configuration, as for :func:`build_mjcf`.
     start : (qpos, qvel) or (qpos, qvel, ctrl), optional
         The keyframe ``start`` (the vehicle's static equilibrium at speed; ``ctrl`` the
         damper voltages it holds).
@@ -370,7 +380,8 @@ def build_scene_mjcf(params: VehicleParams, vehicle_file: str = "monorail.xml",
     _sub(root, "include", file=vehicle_file)
     configured = [(plugin, name, config) for plugin, name, config in (
         (CONTACT_PLUGIN, CONTACT_INSTANCE, contact), (WIND_PLUGIN, WIND_INSTANCE, wind),
-        (DRIVE_PLUGIN, DRIVE_INSTANCE, drive)) if config is not None]
+        (DRIVE_PLUGIN, DRIVE_INSTANCE, drive), (TRACK_PLUGIN, TRACK_INSTANCE, track))
+        if config is not None]
     if configured:
         extension = _sub(root, "extension")
         for plugin, name, config in configured:
@@ -415,7 +426,8 @@ def build_scene_mjcf(params: VehicleParams, vehicle_file: str = "monorail.xml",
 
 def build_model(params: VehicleParams, contact: dict[str, str] | None = None,
                 wind: dict[str, str] | None = None,
-                drive: dict[str, str] | None = None, *,
+                drive: dict[str, str] | None = None,
+                track: dict[str, str] | None = None, *,
                 dampers: damper_actuator.Setup | None = None,
                 engine_plugins: bool = True) -> mujoco.MjModel:
     """Compile the vehicle model.
@@ -430,6 +442,8 @@ def build_model(params: VehicleParams, contact: dict[str, str] | None = None,
         The crosswind plugin's configuration (:func:`build_mjcf`).
     drive : dict, optional
         The drive plugin's configuration (:func:`build_mjcf`).
+    track : dict, optional
+        The track-motion sensor's configuration (:func:`build_mjcf`).
     dampers : monorail_sim.dampers.actuator.Setup, optional
         The MR dampers (as :func:`build_mjcf`).
     engine_plugins : bool, optional
@@ -440,7 +454,7 @@ def build_model(params: VehicleParams, contact: dict[str, str] | None = None,
     mujoco.MjModel
         The compiled model of :func:`build_mjcf` (nv = 38).
     """
-    return mujoco.MjModel.from_xml_string(build_mjcf(params, contact, wind, drive,
+    return mujoco.MjModel.from_xml_string(build_mjcf(params, contact, wind, drive, track,
                                                      dampers=dampers,
                                                      engine_plugins=engine_plugins))
 

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "config.h"
+
 namespace monorail {
 
 namespace {
@@ -226,6 +228,28 @@ bool Guideway::Roughness(int surface, double s, double* h, double* g) const {
   *g = 6 * (t2 - t) * z0 / ds + (3 * t2 - 4 * t + 1) * d0 + 6 * (t - t2) * z1 / ds +
        (3 * t2 - 2 * t) * d1;
   return true;
+}
+
+}  // namespace monorail
+
+namespace monorail {
+
+std::shared_ptr<const Guideway> Guideway::Configured(Config* c) {
+  bool has_file = c->Has(kFileAttribute), has_straight = c->Has(kStraightAttribute);
+  if (has_file == has_straight) {
+    c->Fail(kFileAttribute, std::string("give either ") + kFileAttribute + " or " +
+                                kStraightAttribute);
+  }
+  if (!c->ok()) return nullptr;
+  if (has_straight) {
+    std::vector<double> beam = c->Numbers(kStraightAttribute, 2, -1e7, 1e7);
+    if (c->ok() && !(beam[1] > 0)) c->Fail(kStraightAttribute, "length must be > 0");
+    return c->ok() ? Straight(beam[0], beam[1]) : nullptr;
+  }
+  std::string error;
+  std::shared_ptr<const Guideway> g = Load(c->Text(kFileAttribute), &error);
+  if (!g) c->Fail(kFileAttribute, error);
+  return g;
 }
 
 }  // namespace monorail

@@ -14,17 +14,26 @@
 
 namespace monorail {
 
+class Config;
+
 class Guideway {
  public:
   static constexpr char kMagic[8] = {'M', 'R', 'G', 'U', 'I', 'D', 'E', '\0'};
   static constexpr unsigned kVersion = 1;
   static constexpr int kRows = 8;  // s, x, y, heading, curvature, curvature_rate, cant, cant_rate
+  // The attributes that name a plugin instance's guideway (Configured).
+  static constexpr char kFileAttribute[] = "guideway_file";
+  static constexpr char kStraightAttribute[] = "straight_beam_m";
 
   // Read a guideway file; null and a message naming the file and what is wrong.
   static std::shared_ptr<const Guideway> Load(const std::string& path, std::string* error);
   // A straight, level, smooth beam along world x from x0 [m], `length` [m] long (a test
   // beam that needs no file).
   static std::shared_ptr<const Guideway> Straight(double x0, double length);
+  // The guideway of a plugin instance: exactly one of kFileAttribute (a file) and
+  // kStraightAttribute ("x0 length" [m], Straight). Null after c->Fail on an error, or
+  // when an earlier attribute had failed.
+  static std::shared_ptr<const Guideway> Configured(Config* c);
 
   // Values of a projection (Project's out).
   static constexpr int kProjection = 12;

@@ -11,8 +11,6 @@
 namespace monorail {
 namespace {
 
-constexpr char kAttrFile[] = "guideway_file";
-constexpr char kAttrStraight[] = "straight_beam_m";
 constexpr char kAttrWheels[] = "wheels";
 constexpr char kAttrAxis[] = "spin_axis";
 constexpr char kAttrGroup[] = "group";
@@ -23,7 +21,7 @@ constexpr char kAttrOffset[] = "offset_m";
 constexpr char kAttrTangential[] = "tangential";
 constexpr const char* kGroups[3] = {"running", "guide", "stabilizing"};
 constexpr const char* kAttributes[] = {
-    kAttrFile, kAttrStraight, kAttrWheels, kAttrAxis, kAttrGroup, kAttrSide, kAttrSurface, kAttrRadius,
+    Guideway::kFileAttribute, Guideway::kStraightAttribute, kAttrWheels, kAttrAxis, kAttrGroup, kAttrSide, kAttrSurface, kAttrRadius,
     kAttrOffset, kAttrTangential,
     "running_model", "running_params", "running_relaxation_m",
     "guide_model", "guide_params", "guide_relaxation_m",
@@ -43,15 +41,6 @@ inline void Cross(const double a[3], const double b[3], double c[3]) {
 std::unique_ptr<GuidewayContact> GuidewayContact::Create(const mjModel* m, int instance) {
   Config c(m, instance, kName);
   std::unique_ptr<GuidewayContact> g(new GuidewayContact());
-  // the guideway: a file, or a straight test beam "x0 length" [m]; exactly one of them
-  bool has_file = c.Has(kAttrFile), has_straight = c.Has(kAttrStraight);
-  if (has_file == has_straight) {
-    c.Fail(kAttrFile, std::string("give either ") + kAttrFile + " or " + kAttrStraight);
-  }
-  std::string file = has_file ? c.Text(kAttrFile) : std::string();
-  std::vector<double> straight =
-      has_straight ? c.Numbers(kAttrStraight, 2, -1e7, 1e7) : std::vector<double>{0, 1};
-  if (has_straight && c.ok() && !(straight[1] > 0)) c.Fail(kAttrStraight, "length must be > 0");
   g->body_ = c.Ids(kAttrWheels, mjOBJ_BODY);
   int n = static_cast<int>(g->body_.size());
   g->axis_ = c.Numbers(kAttrAxis, 3 * n, -1.0, 1.0);
@@ -90,13 +79,8 @@ std::unique_ptr<GuidewayContact> GuidewayContact::Create(const mjModel* m, int i
   for (int i = 0; c.ok() && i < n; ++i) {
     if (g->side_[i] != 1.0 && g->side_[i] != -1.0) c.Fail(kAttrSide, "expected +1 or -1");
   }
-  if (c.ok() && has_file) {
-    std::string error;
-    g->guideway_ = Guideway::Load(file, &error);
-    if (!g->guideway_) c.Fail(kAttrFile, error);
-  } else if (c.ok()) {
-    g->guideway_ = Guideway::Straight(straight[0], straight[1]);
-  }
+  // the guideway: a file, or a straight test beam
+  g->guideway_ = Guideway::Configured(&c);
   if (!c.Report()) return nullptr;
   g->sensor_ = InstanceSensor(m, instance);
   g->out_.assign(static_cast<size_t>(kBlocks) * n + 1, 0.0);

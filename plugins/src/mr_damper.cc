@@ -319,13 +319,7 @@ void MRDamper::Advance(const mjModel* m, mjData* d, int instance) const {
 }
 
 void MRDamper::RegisterPlugin() {
-  mjpPlugin plugin;
-  mjp_defaultPlugin(&plugin);
-  plugin.name = kName;
-  plugin.capabilityflags |= mjPLUGIN_ACTUATOR;
-  plugin.needstage = mjSTAGE_VEL;
-  plugin.nattribute = sizeof(kAttributes) / sizeof(kAttributes[0]);
-  plugin.attributes = kAttributes;
+  mjpPlugin plugin = Descriptor<MRDamper>(mjPLUGIN_ACTUATOR, mjSTAGE_VEL, kAttributes);
   plugin.nstate = +[](const mjModel*, int) { return static_cast<int>(kStateDim); };
   plugin.nsensordata = +[](const mjModel*, int, int) { return 0; };
   SetObjectLifetime<MRDamper>(&plugin);

@@ -18,6 +18,20 @@
 
 namespace monorail {
 
+// The descriptor of plugin T (named T::kName) with the capabilities, the stage its sensor
+// needs and its attributes, listed once.
+template <class T, size_t N>
+mjpPlugin Descriptor(int capabilities, mjtStage stage, const char* const (&attributes)[N]) {
+  mjpPlugin plugin;
+  mjp_defaultPlugin(&plugin);
+  plugin.name = T::kName;
+  plugin.capabilityflags |= capabilities;
+  plugin.needstage = stage;
+  plugin.nattribute = static_cast<int>(N);
+  plugin.attributes = attributes;
+  return plugin;
+}
+
 // The descriptor of a passive-force + sensor plugin T, its attributes listed once; nstate
 // and nsensordata are T's constants kStates and kSensorDim (a plugin whose sizes depend on
 // its configuration sets its own afterwards).
@@ -29,14 +43,7 @@ namespace monorail {
 // mj_subtreeVel every step (0.5 us of a 13 us step), which none of ours reads.
 template <class T, size_t N>
 mjpPlugin PassiveSensor(const char* const (&attributes)[N]) {
-  mjpPlugin plugin;
-  mjp_defaultPlugin(&plugin);
-  plugin.name = T::kName;
-  plugin.capabilityflags |= mjPLUGIN_PASSIVE | mjPLUGIN_SENSOR;
-  plugin.needstage = mjSTAGE_ACC;
-  plugin.nattribute = static_cast<int>(N);
-  plugin.attributes = attributes;
-  return plugin;
+  return Descriptor<T>(mjPLUGIN_PASSIVE | mjPLUGIN_SENSOR, mjSTAGE_ACC, attributes);
 }
 
 // nstate and nsensordata of a plugin T of fixed sizes, T::kStates and T::kSensorDim.

@@ -12,6 +12,7 @@
 #include "drive.h"
 #include "guideway_contact.h"
 #include "mr_damper.h"
+#include "track_motion.h"
 
 extern "C" __attribute__((visibility("default"))) int monorail_plugins_mujoco_version() {
   return mjVERSION_HEADER;
@@ -28,4 +29,5 @@ mjPLUGIN_LIB_INIT(monorail_plugins) {
   monorail::Crosswind::RegisterPlugin();
   monorail::Drive::RegisterPlugin();
   monorail::MRDamper::RegisterPlugin();
+  monorail::TrackMotion::RegisterPlugin();
 }
