@@ -52,6 +52,7 @@ from dataclasses import dataclass, field, replace
 from numbers import Integral, Real
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 # Surface names, shared with the export columns (interface contract).
 SURFACES = ("run_L", "run_R", "guide_L", "guide_R", "stab_L", "stab_R")
@@ -466,7 +467,11 @@ class Roughness:
                ds, start)
         table = _TABLES.get(key)
         if table is None:
-            table = self._tabulate(length, ds, start)
+            # one BLAS thread: on a core that another process (a sweep's other worker)
+            # keeps busy, OpenBLAS's second thread spins and the table took 1.0 s where
+            # one thread takes 0.31 s (2 000 components, 680 m, 21 December 2026)
+            with threadpool_limits(limits=1, user_api="blas"):
+                table = self._tabulate(length, ds, start)
             _TABLES.clear()  # one table kept: a sweep's runs share their roughness
             _TABLES[key] = table
         return table
