@@ -121,6 +121,7 @@ MuJoCo has computed an acceleration) and the loops initialise again on the secon
 
 from __future__ import annotations
 
+import ctypes
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
@@ -457,7 +458,9 @@ class BLF(Controller):
             if not arr.flags.c_contiguous:
                 raise RuntimeError("BLF: the kernel's arrays must be C-contiguous")
         n, ne = self.est.shape
-        self._args = (n, ne, self.q.shape[2]) + tuple(arr.ctypes.data for arr in arrays)
+        self._sizes = np.array([n, ne, self.q.shape[2]], dtype=np.intc)
+        self._arrays = (ctypes.c_void_p * len(arrays))(*(arr.ctypes.data for arr in arrays))
+        self._args = (self._sizes.ctypes.data, ctypes.addressof(self._arrays))
         self._kernel = library().monorail_blf_step
 
     def step(self, meas: Measurements) -> np.ndarray:
@@ -469,7 +472,7 @@ class BLF(Controller):
             Accelerometers (car-body axes), strokes and stroke rates.
         """
         inputs = self._inputs
-        np.take(meas.accel, self._accel_index, out=inputs[0])
+        meas.accel.take(self._accel_index, out=inputs[0])
         inputs[1], inputs[2] = meas.stroke, meas.stroke_rate
         init = self.samples == 0 or (self.samples == 1 and self._first_zero)
         if self._kernel(init, *self._args) != 0:

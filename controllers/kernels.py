@@ -21,7 +21,7 @@ def library() -> ctypes.CDLL:
         lib = load()
         i, d, p = ctypes.c_int, ctypes.c_double, ctypes.c_void_p
         signatures = {
-            "monorail_blf_step": ([i] * 4 + [p] * 17, i),
+            "monorail_blf_step": ([i, p, p], i),
             "monorail_qlf_step": ([i, i, i] + [p] * 7 + [d] * 5 + [i, i, d, d] + [p] * 13, i),
             "monorail_bank_step": ([i, p, p, p, p], None),
             "monorail_bank_output": ([i, p, p, p], None),

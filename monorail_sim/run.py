@@ -157,13 +157,13 @@ def _run(scenario, out, duration, progress, region, wall, stop) -> tuple[RunResu
     try:  # set-up (and the full model's settling): a signal raises _Interrupted out of them
         stop.set_up()
         world = World.build(scenario)
+        recorders = []
+        record = _recorder(scenario, world, out, recorders)  # its imports are set-up's
         model = models.build(scenario, world)
         setup = time.perf_counter() - wall
         stop.sim = model  # from here a signal ends the loop after its step
-        recorders = []
         try:
-            result = model.run(duration=duration, progress=progress,
-                               record=_recorder(scenario, world, out, recorders))
+            result = model.run(duration=duration, progress=progress, record=record)
         except DivergenceError as exc:
             result = exc.result
         stop.writing()  # from here a signal waits for the writing (0.1 s) to end

@@ -217,10 +217,11 @@ class CoSimulation:
     def _sample(self) -> None:
         """One controller sample: sensors -> controller -> voltages held until the next."""
         d = self.data
+        sensors = d.sensordata
         length, rate = self._lvdt_index  # the LVDTs: the damper actuators' sensors
-        np.subtract(d.sensordata[length], self.dampers.installed_length, out=self._stroke)
-        self._stroke_rate[:] = d.sensordata[rate]
-        accel = d.sensordata[self._accel_index].reshape(-1, 3)
+        np.subtract(sensors.take(length), self.dampers.installed_length, out=self._stroke)
+        sensors.take(rate, out=self._stroke_rate)
+        accel = sensors.take(self._accel_index).reshape(-1, 3)
         try:
             v = self.control.sample(self.time, accel, self._stroke, self._stroke_rate)
         except ControlError as exc:
@@ -290,6 +291,8 @@ class CoSimulation:
             [self.model.sensor_adr[self.model.sensor(f"{names.CAR_BODY}/{a}").id]
              for a in names.ACCELEROMETERS], dtype=np.int64)
         self._accel_index = (self._accel_adr[:, None] + np.arange(3)).ravel()
+        # a live view of MuJoCo's bad-acceleration warning (its counter)
+        self._bad_qacc = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
         self._bind()
 
     def _sensor(self, name: str, size: int) -> np.ndarray:
@@ -382,10 +385,12 @@ class CoSimulation:
 
     # -- one physics step ---------------------------------------------------------------
     def _check_contact(self) -> None:
-        """Stop if the contact plugin found a tire off the guideway in this step."""
-        reason = self._contact_failure(self.data.sensordata)
-        if reason is not None:
-            raise _Diverged(reason)
+        """Stop if the contact plugin found a tire off the guideway in this step, or one
+        compressed beyond its radius."""
+        row = self.data.sensordata
+        if row[self._contact_status] >= 0 or (row.take(self._delta_columns)
+                                              > self._max_delta).any():
+            raise _Diverged(self._contact_failure(row))
 
     def _contact_failure(self, row: np.ndarray) -> str | None:
         """Why a step's sensordata row fails the contact checks (a tire off the guideway,
@@ -420,7 +425,7 @@ class CoSimulation:
         damper voltages, mj_step2), otherwise it is one mj_step.
         """
         m, d = self.model, self.data
-        if self.control.due(self._steps):
+        if self._steps % self.control.every == 0:  # a sample is due (ControlLoop.due)
             mujoco.mj_step1(m, d)
             self._check_contact()
             self._sample()
@@ -430,7 +435,7 @@ class CoSimulation:
             self._check_contact()
         self._steps += 1
         self.time += self.dt
-        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+        if self._bad_qacc.number > 0:
             raise _Diverged("MuJoCo reported a bad acceleration")
 
     def motion(self, qpos: np.ndarray | None = None):

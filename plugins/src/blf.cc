@@ -40,14 +40,12 @@ void FilterRate(double s, double sd, double eps, double K1, double m1, double m2
 
 inline double Clip(double x, double lo, double hi) { return std::min(std::max(x, lo), hi); }
 
-}  // namespace
 
 // Returns 0, or -1 if the sizes exceed the kernel's fixed work arrays.
-extern "C" __attribute__((visibility("default"))) int monorail_blf_step(
-    int init, int n, int ne, int order, const double* a, const double* S, const double* Sd,
-    const double* c, double* est, const double* lo, const double* hi, const double* gain,
-    double* q, const double* Ad, const double* Bd, const double* cq, double* st,
-    int64_t* cnt, double* v_out, const double* mass, double* log) {
+int BlfStep(int init, int n, int ne, int order, const double* a, const double* S,
+            const double* Sd, const double* c, double* est, const double* lo, const double* hi,
+            const double* gain, double* q, const double* Ad, const double* Bd, const double* cq,
+            double* st, int64_t* cnt, double* v_out, const double* mass, double* log) {
   if (order < 1 || order > kMaxOrder || ne != 8 || ne > kMaxEstimates) return -1;
   const double dt = c[kDt], a0 = c[kA0], m1 = c[kM1];
   double qn[kMaxOrder], reg[kMaxEstimates];
@@ -167,4 +165,18 @@ extern "C" __attribute__((visibility("default"))) int monorail_blf_step(
     out[ne + 5] = static_cast<double>(cnt[2 * i + 1]);
   }
   return 0;
+}
+
+}  // namespace
+
+// One sample: sizes = (n, ne, order), arrays = the 17 arrays a ... log in the order above,
+// their addresses taken once (ctypes converts 3 arguments a call in 0.5 us, 21 in 4 us).
+// Returns 0, or -1 if the sizes exceed the kernel's fixed work arrays.
+extern "C" __attribute__((visibility("default"))) int monorail_blf_step(
+    int init, const int* sizes, void* const* arrays) {
+  auto in = [&](int k) { return static_cast<const double*>(arrays[k]); };
+  auto out = [&](int k) { return static_cast<double*>(arrays[k]); };
+  return BlfStep(init, sizes[0], sizes[1], sizes[2], in(0), in(1), in(2), in(3), out(4), in(5),
+                 in(6), in(7), out(8), in(9), in(10), in(11), out(12),
+                 static_cast<int64_t*>(arrays[13]), out(14), in(15), out(16));
 }

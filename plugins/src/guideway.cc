@@ -77,6 +77,7 @@ std::shared_ptr<const Guideway> Guideway::Load(const std::string& path, std::str
   for (int k = 1; k < g->n_nodes_; ++k) {
     if (!(g->node(0, k) > g->node(0, k - 1))) return fail("stations not increasing");
   }
+  g->Trigonometry();
   return g;
 }
 
@@ -95,6 +96,7 @@ std::shared_ptr<const Guideway> Guideway::Straight(double x0, double length) {
   g->gw_ = {2.0};
   g->rz_.assign(12, 0.0);
   g->rdz_.assign(12, 0.0);
+  g->Trigonometry();
   return g;
 }
 
@@ -107,18 +109,39 @@ int Guideway::Locate(double s, int k) const {
   return k;
 }
 
-void Guideway::PlanePose(int k, double u, double* x, double* y, double* h) const {
+void Guideway::Trigonometry() {
+  for (int k = 0; k < n_nodes_; ++k) {
+    cos_h_.push_back(std::cos(node(3, k)));
+    sin_h_.push_back(std::sin(node(3, k)));
+    cos_cant_.push_back(std::cos(node(6, k)));
+    sin_cant_.push_back(std::sin(node(6, k)));
+  }
+}
+
+void Guideway::PlanePose(int k, double u, double* x, double* y, double* h, double* ch,
+                         double* sh) const {
   double h0 = node(3, k), c0 = node(4, k), dc = node(5, k);
   if (dc == 0.0) {
     // straight or circle: the heading is linear in u and the chord has a closed form,
-    // 2 sin(c u / 2) / c along the mean heading (u itself on a straight); the same
-    // integral the quadrature below evaluates, in three trigonometric calls instead of 16
-    double half = 0.5 * c0 * u;
-    double chord = c0 == 0.0 ? u : std::sin(half) / (0.5 * c0);
-    double mean = h0 + half;
-    *x = node(1, k) + chord * std::cos(mean);
-    *y = node(2, k) + chord * std::sin(mean);
+    // 2 sin(c u / 2) / c along the mean heading h0 + c u / 2 (u itself on a straight);
+    // the mean heading's and the end heading's cosine and sine by the angle sum from
+    // the node's, so one sincos serves all (the quadrature below takes 16 calls)
+    double c_h0 = cos_h_[k], s_h0 = sin_h_[k];
     *h = h0 + u * c0;
+    if (c0 == 0.0) {
+      *x = node(1, k) + u * c_h0;
+      *y = node(2, k) + u * s_h0;
+      *ch = c_h0;
+      *sh = s_h0;
+      return;
+    }
+    double half = 0.5 * c0 * u, s_half = std::sin(half), c_half = std::cos(half);
+    double chord = s_half / (0.5 * c0);
+    double c_mean = c_h0 * c_half - s_h0 * s_half, s_mean = s_h0 * c_half + c_h0 * s_half;
+    *x = node(1, k) + chord * c_mean;
+    *y = node(2, k) + chord * s_mean;
+    *ch = c_mean * c_half - s_mean * s_half;
+    *sh = s_mean * c_half + c_mean * s_half;
     return;
   }
   double sx = 0.0, sy = 0.0;
@@ -131,13 +154,15 @@ void Guideway::PlanePose(int k, double u, double* x, double* y, double* h) const
   *x = node(1, k) + 0.5 * u * sx;
   *y = node(2, k) + 0.5 * u * sy;
   *h = h0 + u * (c0 + 0.5 * dc * u);
+  *ch = std::cos(*h);
+  *sh = std::sin(*h);
 }
 
 bool Guideway::FootPoint(double px, double py, double* s, int* k) const {
   int k0 = *k;
   double c0 = node(4, k0);
   if (node(5, k0) != 0.0) return false;  // a clothoid: Newton
-  double h0 = node(3, k0), ch = std::cos(h0), sh = std::sin(h0);
+  double ch = cos_h_[k0], sh = sin_h_[k0];
   double dx = px - node(1, k0), dy = py - node(2, k0);
   double ds = dx * ch + dy * sh;  // along the tangent of a straight
   if (c0 != 0.0) {
@@ -165,14 +190,13 @@ bool Guideway::Project(double px, double py, double pz, double s_guess, int k_gu
   double s = std::min(std::max(s_guess, 0.0), s_end);
   int k = Locate(s, s_guess < 0 ? 0 : k_guess);
   bool ok = FootPoint(px, py, &s, &k);
-  double x, y, h;
+  double x, y, h, ch, sh;
   for (int it = 0; !ok && it < 30; ++it) {
     k = Locate(s, k);
     double u = s - node(0, k);
-    PlanePose(k, u, &x, &y, &h);
+    PlanePose(k, u, &x, &y, &h, &ch, &sh);
     double kap = node(4, k) + node(5, k) * u;
     double dx = px - x, dy = py - y;
-    double ch = std::cos(h), sh = std::sin(h);
     double f = dx * ch + dy * sh;
     // d/ds of (p - c).t = -1 + kappa (p - c).n_plan, n_plan = (-sin, cos)
     double df = -1.0 + kap * (-dx * sh + dy * ch);
@@ -193,10 +217,11 @@ bool Guideway::Project(double px, double py, double pz, double s_guess, int k_gu
   }
   k = Locate(s, k);
   double u = s - node(0, k);
-  PlanePose(k, u, &x, &y, &h);
+  PlanePose(k, u, &x, &y, &h, &ch, &sh);
   double cant = node(6, k) + node(7, k) * u;
   double dx = px - x, dy = py - y;
-  double ch = std::cos(h), sh = std::sin(h), cc = std::cos(cant), sc = std::sin(cant);
+  bool level = node(7, k) == 0.0;  // constant cant: the node's cosine and sine
+  double cc = level ? cos_cant_[k] : std::cos(cant), sc = level ? sin_cant_[k] : std::sin(cant);
   // canted frame axes: ey = (-sh cc, ch cc, sc), ez = (sh sc, -ch sc, cc)
   out[0] = s;
   out[1] = -dx * sh * cc + dy * ch * cc + pz * sc;

@@ -49,8 +49,9 @@ class Guideway {
   bool FootPoint(double px, double py, double* s, int* k) const;
   // Height [m] and slope dz/ds of roughness row `surface` at station s; false outside.
   bool Roughness(int surface, double s, double* h, double* g) const;
-  // Plan position x, y [m] and heading at offset u into interval k.
-  void PlanePose(int k, double u, double* x, double* y, double* h) const;
+  // Plan position x, y [m], heading h and its cosine and sine at offset u into interval k.
+  void PlanePose(int k, double u, double* x, double* y, double* h, double* ch,
+                 double* sh) const;
   int Locate(double s, int k) const;
 
   double length() const { return node(0, n_nodes_ - 1); }
@@ -59,11 +60,14 @@ class Guideway {
 
  private:
   Guideway() = default;
+  // The cosine and sine of each node's heading and cant (Trigonometry).
+  void Trigonometry();
   int n_nodes_ = 0;
   int n_surfaces_ = 0;
   long n_rough_ = 0;
   double rough_s0_ = 0, rough_ds_ = 1;
   std::vector<double> nodes_, gx_, gw_, rz_, rdz_;
+  std::vector<double> cos_h_, sin_h_, cos_cant_, sin_cant_;
 };
 
 }  // namespace monorail
