@@ -56,6 +56,19 @@ def _time_steps(model, data, n: int, repeats: int) -> _Best:
     return best
 
 
+def _plugin_and_bare_steps(sim, settled, n: int, repeats: int) -> tuple[_Best, _Best]:
+    """n ``mj_step`` calls of the simulation's model (plugins included) and of the same
+    vehicle without any plugin, from the settled ``(qpos, qvel, plugin_state)``."""
+    model, data = sim.model, mujoco.MjData(sim.model)
+    data.qpos[:], data.qvel[:], data.plugin_state[:] = settled
+    plugin = _time_steps(model, data, n, repeats)
+    bare_model = build_model(sim.params, engine_plugins=False)
+    bare_model.opt.timestep = sim.dt
+    bare_data = mujoco.MjData(bare_model)
+    bare_data.qpos[:], bare_data.qvel[:] = settled[:2]
+    return plugin, _time_steps(bare_model, bare_data, n, repeats)
+
+
 def bench(scenario, seconds: float = 10.0, repeats: int = 3) -> dict:
     """Time ``seconds`` of simulated time, best of ``repeats``.
 
@@ -80,14 +93,7 @@ def bench(scenario, seconds: float = 10.0, repeats: int = 3) -> dict:
         fresh = sim if i == 0 else CoSimulation(scenario)
         with run:
             fresh.run(duration=n * dt)
-    model, data = sim.model, mujoco.MjData(sim.model)
-    data.qpos[:], data.qvel[:], data.plugin_state[:] = settled
-    plugin = _time_steps(model, data, n, repeats)
-    bare_model = build_model(sim.params, engine_plugins=False)
-    bare_model.opt.timestep = dt
-    bare_data = mujoco.MjData(bare_model)
-    bare_data.qpos[:], bare_data.qvel[:] = settled[:2]
-    bare = _time_steps(bare_model, bare_data, n, repeats)
+    plugin, bare = _plugin_and_bare_steps(sim, settled, n, repeats)
 
     def figures(best: float, plugin: float, bare: float) -> dict:
         return {"steps_per_s": n / best, "real_time_factor": n * dt / best,
@@ -125,15 +131,18 @@ print(json.dumps({"setup_s": first[0][0] - t0, "run_s": end - first[0][0],
 """
 
 
-def bench_flagship(scenario_path, repeats: int = 3) -> dict:
+def bench_flagship(scenario_path, repeats: int = 3, scenario=None) -> dict:
     """The flagship command's two parts, in a fresh interpreter each time (best of repeats).
 
     ``setup_s``: from the interpreter's start to the first physics step (imports,
     validation, guideway and model); ``run_s``: from there (settling included) to
     ``summary.json`` written, recordings included; ``run_real_time_factor`` = simulated
     time (settling included) / ``run_s``; ``setup_cpu_s``, ``run_cpu_s`` and
-    ``run_cpu_real_time_factor`` the same by the process's CPU time (all its threads). The
-    bare ``mj_step`` figure of the same model is :func:`bench`'s.
+    ``run_cpu_real_time_factor`` the same by the process's CPU time (all its threads).
+    Beside them, measured in this process from the settled start of the same scenario
+    (``scenario``, loaded from the path when not given): ``plugin_step_real_time_factor``
+    and ``bare_real_time_factor`` of 10 s of ``mj_step`` (as :func:`bench`), and
+    ``run_vs_bare`` = ``run_s`` / the bare steps' time for the same simulated time.
     """
     best: dict | None = None
     for _ in range(repeats):
@@ -149,6 +158,17 @@ def bench_flagship(scenario_path, repeats: int = 3) -> dict:
     best["run_real_time_factor"] = best["simulated_s"] / best["run_s"]
     best["run_cpu_real_time_factor"] = best["simulated_s"] / best["run_cpu_s"]
     best["scenario"] = str(scenario_path)
+    if scenario is None:
+        from monorail_sim import scenario as scenario_api
+
+        scenario = scenario_api.load(scenario_path)
+    sim = CoSimulation(scenario)
+    n = int(round(10.0 / sim.dt))
+    settled = (sim.data.qpos.copy(), sim.data.qvel.copy(), sim.data.plugin_state.copy())
+    plugin, bare = _plugin_and_bare_steps(sim, settled, n, repeats)
+    best["plugin_step_real_time_factor"] = n * sim.dt / plugin.wall
+    best["bare_real_time_factor"] = n * sim.dt / bare.wall
+    best["run_vs_bare"] = best["run_s"] / (best["simulated_s"] / best["bare_real_time_factor"])
     return best
 
 

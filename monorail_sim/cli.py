@@ -191,7 +191,7 @@ def bench(scenario: Path | None, model: str, seconds: float, repeats: int,
     if flagship:
         from monorail_sim.bench import bench_flagship
 
-        click.echo(json.dumps(bench_flagship(path, repeats=repeats), indent=2))
+        click.echo(json.dumps(bench_flagship(path, repeats=repeats, scenario=sc), indent=2))
         return
     click.echo(json.dumps(run_bench(sc, seconds=seconds, repeats=repeats), indent=2))
 

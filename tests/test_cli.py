@@ -139,6 +139,23 @@ def test_bench_prints_the_four_figures(tmp_path):
     assert figures["overhead_ratio"] > 1.0
 
 
+def test_bench_flagship_times_set_up_and_run_beside_the_bare_step(tmp_path):
+    import json
+
+    scenario = next(p for p in SCENARIOS if "sec2_4" in p.name)
+    short = tmp_path / "short.yaml"
+    short.write_text(scenario.read_text().replace("duration: to_end", "duration: 0.5"))
+    result = CliRunner().invoke(main, ["bench", str(short), "--flagship", "--repeats", "1"])
+    assert result.exit_code == 0, result.output
+    figures = json.loads(result.output[result.output.index("{"):])
+    assert figures["status"] == "complete"
+    assert 0 < figures["setup_s"] < figures["command_s"]
+    assert figures["simulated_s"] == pytest.approx(load(short).settle + 0.5)
+    # the run with its recordings is dearer than MuJoCo's step, which is dearer bare
+    assert figures["run_vs_bare"] > 1.0
+    assert figures["bare_real_time_factor"] > figures["plugin_step_real_time_factor"] > 0
+
+
 def test_run_reduced_model_from_the_scenario(tmp_path):
     import json
 
