@@ -226,11 +226,13 @@ class Channels:
         ok = (sensordata[:, self._motion_status] < 0) & np.isfinite(block).all(axis=(1, 2))
         return Motion(*(block[:, :, k] for k in range(len(MOTIONS))), axes=None, ok=ok)
 
-    def rows(self, sensordata, plugin_state, command, controller) -> np.ndarray:
-        """The recorded rows (N, columns) of a block of raw rows.
+    def fill(self, out, sensordata, plugin_state, command, controller) -> None:
+        """Write the recorded rows of a block of raw rows into ``out``.
 
         Parameters
         ----------
+        out : numpy.ndarray
+            (N, columns), written in place: a slab of the run's column-major buffer.
         sensordata : numpy.ndarray
             (N, nsensordata) of each step.
         plugin_state : numpy.ndarray
@@ -239,11 +241,26 @@ class Channels:
             (N, 6) the damper voltage commands held over each step [V].
         controller : numpy.ndarray
             (N, n_states) the controller's logged states.
+
+        Each group of columns is gathered as rows of the transposed block straight into the
+        buffer's columns (0.11 ms a 0.5 s block, where gathering rows and writing them into
+        the column-major buffer took 0.59).
         """
-        n = sensordata.shape[0]
-        cols = sensordata[:, self._sensor_cols]
-        cols[:, self._station_cols] -= self.run_in
-        cols[:, self._stroke_cols] -= self.damper.installed_length
-        return np.concatenate([cols, command, plugin_state[:, self._state_cols],
-                               controller.reshape(n, -1), sensordata[:, self._drive_cols]],
-                              axis=1)
+        n, at = sensordata.shape[0], 0
+        columns = out.T  # (columns, N): every channel one contiguous row
+
+        def put(source, which=None):
+            nonlocal at
+            rows = source.T if which is None else source.T[which]
+            columns[at:at + rows.shape[0]] = rows
+            at += rows.shape[0]
+
+        put(sensordata, self._sensor_cols)
+        columns[self._station_cols] -= self.run_in
+        columns[self._stroke_cols] -= self.damper.installed_length[:, None]
+        put(command)
+        put(plugin_state, self._state_cols)
+        put(controller.reshape(n, -1))
+        put(sensordata, self._drive_cols)
+        if at != out.shape[1]:
+            raise RuntimeError(f"{at} columns written, the buffer has {out.shape[1]}")

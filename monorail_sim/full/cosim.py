@@ -551,11 +551,11 @@ class CoSimulation:
             if k == 0:
                 return
             t0 = buf.count
-            rows = self.record.rows(raw_s[:k], raw_p[:k], raw_c[:k], raw_k[:k])
             mo = self.record.motion(raw_s[:k])
             bad = self._check_motion(mo, raise_now=False)
             keep = k if bad < 0 else bad
-            buf.data[t0:t0 + keep] = rows[:keep]
+            self.record.fill(buf.data[t0:t0 + keep], raw_s[:keep], raw_p[:keep], raw_c[:keep],
+                             raw_k[:keep])
             buf.time[t0:t0 + keep] = (t0 + np.arange(keep)) * self.dt  # row r: step r's start
             buf.count += keep
             if bad >= 0:
