@@ -334,7 +334,7 @@ def bench_reduced(scenario, repeats: int = 3) -> dict:
     sc = _load(scenario)
     params = load_params(sc.vehicle)
     walls, builds, runs = [], [], []
-    for _ in range(repeats + 1):  # the first is the warm-up (numba's compilation)
+    for _ in range(repeats + 1):  # the first is the warm-up (first calls, caches)
         start = time.perf_counter()
         model = reduced.ReducedModel.from_params(params, speed=sc.speed,
                                                  side_preload=float(sc.preload))

@@ -1,4 +1,4 @@
-"""Tests of monorail_sim.tires: the three tire models, slip relaxation and numba kernels.
+"""Tests of monorail_sim.tires: the three tire models, slip relaxation and their C++ twins.
 
 Group parameters: thesis Appendix B for the stiffnesses and dampings (running tire K2, C2,
 Ky2, Ktz; guide tire K3, C3, Ky3). Longitudinal slip stiffness, friction, relaxation lengths
@@ -430,7 +430,7 @@ def test_magic_formula_params_validation():
 
 def _public_callables(module):
     for name, obj in vars(module).items():
-        func = getattr(obj, "py_func", obj)  # numba dispatchers
+        func = obj
         if name.startswith("_") or getattr(func, "__module__", None) != module.__name__:
             continue
         yield name, func

@@ -17,7 +17,7 @@ import numpy as np
 from monorail_sim.result import STATUSES
 
 #: Packages whose versions a recording stores by default.
-VERSION_PACKAGES = ("monorail-sim", "mujoco", "numpy", "scipy", "numba", "mcap",
+VERSION_PACKAGES = ("monorail-sim", "mujoco", "numpy", "scipy", "mcap",
                     "mcap-protobuf-support", "foxglove-schemas-protobuf", "protobuf",
                     "rerun-sdk")
 

@@ -14,7 +14,8 @@ milliseconds for a route of minutes.
 
 from __future__ import annotations
 
-import numba as nb
+import ctypes
+
 import numpy as np
 from scipy.linalg import expm
 
@@ -137,15 +138,25 @@ class ModalZOH:
         return np.matmul(np.hstack([Cv.real, -Cv.imag]), c, out=out), x_last
 
 
-@nb.njit(cache=True)
-def _modal_scan(lr, li, zr0, zi0, cr, ci):  # pragma: no cover - compiled
-    """In place: c[:, k] <- z_{k+1} = lambda z_k + c_k, complex as (real, imag) pairs."""
-    for j in range(cr.shape[0]):
-        a, b = lr[j], li[j]
-        zr, zi = zr0[j], zi0[j]
-        for k in range(cr.shape[1]):
-            zr, zi = a * zr - b * zi + cr[j, k], a * zi + b * zr + ci[j, k]
-            cr[j, k], ci[j, k] = zr, zi
+def _modal_scan(lr, li, zr0, zi0, cr, ci) -> None:
+    """In place: c[:, k] <- z_{k+1} = lambda z_k + c_k, complex as (real, imag) pairs
+    (the plugins' library, ``plugins/src/modal_scan.cc``)."""
+    global _SCAN
+    if _SCAN is None:
+        from monorail_plugins import load
+
+        _SCAN = load().monorail_modal_scan
+        p = ctypes.c_void_p
+        _SCAN.argtypes, _SCAN.restype = [ctypes.c_int, ctypes.c_long, p, p, p, p, p, p], None
+    arrays = [np.ascontiguousarray(a, dtype=float) for a in (lr, li, zr0, zi0)]
+    for a in (cr, ci):
+        if not (a.flags.c_contiguous and a.dtype == np.float64):
+            raise ValueError("the modal inputs must be C-contiguous float64 (written in place)")
+    _SCAN(cr.shape[0], cr.shape[1], *(a.ctypes.data for a in arrays), cr.ctypes.data,
+          ci.ctypes.data)
+
+
+_SCAN = None
 
 
 def zoh_response(Ad, Bd, x0, U) -> np.ndarray:
