@@ -22,7 +22,7 @@ def library() -> ctypes.CDLL:
         i, d, p = ctypes.c_int, ctypes.c_double, ctypes.c_void_p
         signatures = {
             "monorail_blf_step": ([i, p, p], i),
-            "monorail_qlf_step": ([i, i, i] + [p] * 7 + [d] * 5 + [i, i, d, d] + [p] * 13, i),
+            "monorail_qlf_step": ([p, p, p], i),
             "monorail_bank_step": ([i, p, p, p, p], None),
             "monorail_bank_output": ([i, p, p, p], None),
             "monorail_bank_combine": ([i, i, p, p, p, p], None),

@@ -85,6 +85,7 @@ about 1.5 % above that of the damper left at 0 V and half that of the damper hel
 
 from __future__ import annotations
 
+import ctypes
 import math
 from dataclasses import dataclass
 
@@ -304,16 +305,16 @@ class QLF(Controller):
     def _bind_kernel(self) -> None:
         """The compiled sample's operands (``plugins/src/filters.cc``): its arrays."""
         p, est = self.params, self.estimator
-        self._args = _step_args(
+        self._args, self._arg_buffers = _step_args(
             est.position, est.velocity, est.acceleration, self._strokes[0], self._strokes[1],
             self._fy_view, p.alpha, self.T, self.a0, self.design.v_max, p.zeta_gain,
             p.tracking_gain > 0.0, self.identify, self.forget, self.P0, self.K, self.gain,
             self.initial, self.lo, self.hi, self.est, self.P, self.z, self.zeta, self._rho,
             self.voltage, self.r, self.clipped)
+        self._kernel = library().monorail_qlf_step
 
     # ---- one sample -----------------------------------------------------------------
     def step(self, meas: Measurements) -> np.ndarray:
-        p = self.params
         est = self.estimator
         est.update(meas)
         strokes = self._strokes
@@ -325,7 +326,7 @@ class QLF(Controller):
         bank = self.bank
         bank.update(self._bank_flat)
         bank.output(4, self._fy)
-        if library().monorail_qlf_step(*self._args) != 0:
+        if self._kernel(*self._args) != 0:
             raise RuntimeError("qlf: the identifier is larger than the kernel's")
         return self.voltage.copy()
 
@@ -345,7 +346,8 @@ class QLF(Controller):
 def _step_args(x, xd, Fa, S, Sd, Fy, alpha, T, a0, v_max, lam, track, identify, forget, P0,
                K, gain, initial, lo, hi, est, P, z, zeta, rho, voltage, r_out, clipped):
     """The compiled sample's arguments (``plugins/src/filters.cc``, monorail_qlf_step) for
-    these arrays: addresses into them, which stay valid while they live."""
+    these arrays, and the buffers they point into: the addresses of the packed sizes,
+    numbers and array addresses stay valid while the arrays and those buffers live."""
     n, ne = est.shape
     arrays = [x, xd, Fa, S, Sd, Fy, K, gain, initial, lo, hi, est, P, z, zeta, rho, voltage,
               r_out, clipped]
@@ -356,17 +358,21 @@ def _step_args(x, xd, Fa, S, Sd, Fy, alpha, T, a0, v_max, lam, track, identify, 
     ni = _IDENTIFIED.size
     if Fy.shape != (1 + ni, n) or P.shape != (n, ni, ni):
         raise ValueError(f"qlf: Fy {Fy.shape} and P {P.shape} do not fit {n} dampers")
-    ptr = [a.ctypes.data for a in arrays]
-    return (n, ne, ni, _IDENTIFIED.ctypes.data, *ptr[:6], float(alpha), float(T),
-            float(a0), float(v_max), float(lam), int(bool(track)), int(bool(identify)),
-            float(forget), float(P0), *ptr[6:])
+    sizes = np.array([n, ne, ni, int(bool(track)), int(bool(identify))], dtype=np.intc)
+    numbers = np.array([alpha, T, a0, v_max, lam, forget, P0], dtype=float)
+    pointers = (ctypes.c_void_p * (1 + len(arrays)))(
+        _IDENTIFIED.ctypes.data, *(a.ctypes.data for a in arrays))
+    return ((sizes.ctypes.data, numbers.ctypes.data, ctypes.addressof(pointers)),
+            (sizes, numbers, pointers))
 
 
 def _qlf_step(x, xd, Fa, S, Sd, Fy, alpha, T, a0, v_max, lam, track, identify, forget, P0,
               K, gain, initial, lo, hi, est, P, z, zeta, rho, voltage, r_out, clipped):
     """One sample of every damper's loop (see the module docstring), in place."""
-    args = _step_args(x, xd, Fa, S, Sd, Fy, alpha, T, a0, v_max, lam, track, identify, forget,
-                      P0, K, gain, initial, lo, hi, est, P, z, zeta, rho, voltage, r_out,
-                      clipped)
-    if library().monorail_qlf_step(*args) != 0:
+    args, buffers = _step_args(x, xd, Fa, S, Sd, Fy, alpha, T, a0, v_max, lam, track, identify,
+                               forget, P0, K, gain, initial, lo, hi, est, P, z, zeta, rho,
+                               voltage, r_out, clipped)
+    status = library().monorail_qlf_step(*args)
+    del buffers  # what args points into, alive until the call returned
+    if status != 0:
         raise RuntimeError("qlf: the identifier is larger than the kernel's")

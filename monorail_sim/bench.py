@@ -198,7 +198,6 @@ def bench_sweep(sweep_file, workers: int | None = None, out=None) -> dict:
     import os
     import shutil
     import tempfile
-    from pathlib import Path
 
     import numpy as np
 

@@ -14,7 +14,6 @@ contact, so a consistent bisection has ``dynamic >= lowest_loss - tolerance``.
 
 from __future__ import annotations
 
-import math
 import warnings
 from dataclasses import asdict, dataclass, field
 

@@ -357,7 +357,7 @@ def test_bouc_wen_hysteresis():
     over each 1 ms step part of the width relaxes within the step, so the full width is
     checked at a 0.1 ms step and the 1 ms step must show a smaller, still clear loop."""
     X, freq, v = 0.01, 2.0, 2.0
-    alpha, c0, c1 = BW.alpha_a + BW.alpha_b * v, BW.c0a + BW.c0b * v, BW.c1a + BW.c1b * v
+    alpha, c1 = BW.alpha_a + BW.alpha_b * v, BW.c1a + BW.c1b * v
     expected = 2.0 * c1**2 * X * (2 * np.pi * freq) ** 2 / (alpha * BW.A + BW.k0) + 2 * BW.k1 * X
     widths = {}
     for dt in (1e-4, DT):

@@ -16,7 +16,7 @@ from types import SimpleNamespace as NS
 import numpy as np
 import pytest
 
-from monorail_sim.record import (McapRecorder, ViewerError, open_recorders, read_mcap,
+from monorail_sim.record import (McapRecorder, open_recorders, read_mcap,
                                  read_metadata, read_poses, view, write_result)
 from monorail_sim.record import scene, topics
 from monorail_sim.result import Poses, RunResult

@@ -152,7 +152,6 @@ def test_estimator_waits_for_the_first_reading():
     from monorail_sim.control import Measurements
 
     sky = Skyhook(SkyhookParams())
-    from monorail_sim.dampers import load_params
 
     sky.reset(vehicle_design())
     zero = Measurements(0.0, np.zeros((3, 3)), np.zeros(6), np.zeros(6))

@@ -76,13 +76,14 @@ MONORAIL_EXPORT void monorail_estimator_inputs(int na, int nr, int nu, const dou
 // gain, initial, lo, hi (n, ne); P (n, ni, ni); identified (ni) columns of est; Fy (2 +
 // ni, n) filtered strokes and regressors; zeta (3, n); rho (5, n); x, xd, Fa, S, Sd, K, z,
 // voltage, r_out, clipped (n). Returns 0, -1 for an identifier larger than the kernel's.
-MONORAIL_EXPORT int monorail_qlf_step(
-    int n, int ne, int ni, const int64_t* identified, const double* x, const double* xd,
-    const double* Fa, const double* S, const double* Sd, const double* Fy, double alpha,
-    double T, double a0, double v_max, double lam, int track, int identify, double forget,
-    double P0, const double* K, const double* gain, const double* initial, const double* lo,
-    const double* hi, double* est, double* P, double* z, double* zeta, double* rho,
-    double* voltage, double* r_out, double* clipped) {
+namespace {
+int QlfStep(int n, int ne, int ni, const int64_t* identified, const double* x, const double* xd,
+            const double* Fa, const double* S, const double* Sd, const double* Fy, double alpha,
+            double T, double a0, double v_max, double lam, int track, int identify,
+            double forget, double P0, const double* K, const double* gain,
+            const double* initial, const double* lo, const double* hi, double* est, double* P,
+            double* z, double* zeta, double* rho, double* voltage, double* r_out,
+            double* clipped) {
   if (ni > kMaxIdentified) return -1;
   (void)S;
   double w[kMaxIdentified], pr[kMaxIdentified], Pw[kMaxIdentified];
@@ -177,6 +178,20 @@ MONORAIL_EXPORT int monorail_qlf_step(
     rho[4 * n + i] = sd * v;
   }
   return 0;
+}
+}  // namespace
+
+// One QLF sample with its operands packed (ctypes converts 3 arguments a call in 0.5 us,
+// 33 in 6): sizes = (n, ne, ni, track, identify); numbers = (alpha, T, a0, v_max, lam,
+// forget, P0); arrays = identified, then x, xd, Fa, S, Sd, Fy, K, gain, initial, lo, hi,
+// est, P, z, zeta, rho, voltage, r_out, clipped (QlfStep's order).
+MONORAIL_EXPORT int monorail_qlf_step(const int* sizes, const double* numbers,
+                                      void* const* arrays) {
+  auto a = [&](int k) { return static_cast<double*>(arrays[k]); };
+  return QlfStep(sizes[0], sizes[1], sizes[2], static_cast<const int64_t*>(arrays[0]), a(1),
+                 a(2), a(3), a(4), a(5), a(6), numbers[0], numbers[1], numbers[2], numbers[3],
+                 numbers[4], sizes[3], sizes[4], numbers[5], numbers[6], a(7), a(8), a(9),
+                 a(10), a(11), a(12), a(13), a(14), a(15), a(16), a(17), a(18), a(19));
 }
 
 // Second-order sections (n_sections, 6) [b0 b1 b2 1 a1 a2] over n samples, in place in x,
