@@ -28,6 +28,22 @@ def _load(path: Path):
     return scenario
 
 
+def program() -> None:
+    """The ``monorail-sim`` program (the console script): the command line in a process of
+    its own, which ends with the command.
+
+    Unlike :func:`main` called from Python (a notebook, click's test runner), a command may
+    then change what the process imports: ``run`` has pyarrow convert without pandas
+    (:func:`~monorail_sim.record.rerun_writer.convert_without_pandas`).
+    """
+    main(obj={"own_process": True})
+
+
+def _own_process() -> bool:
+    """Whether the command runs in a process of its own (:func:`program`)."""
+    return bool((click.get_current_context().obj or {}).get("own_process"))
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="monorail-sim")
 def main() -> None:
@@ -104,6 +120,10 @@ def run(scenario: Path, out: Path | None, duration: float | None, controller: st
     sc = _option(sc, "--region", "metrics.region", None if region is None else _region(region))
     sc = _option(sc, "--duration", "duration", duration)
     out = out if out is not None else Path("runs") / sc.name
+    if sc.outputs.rerun and _own_process():  # it ends with the run: pyarrow without pandas
+        from monorail_sim.record.rerun_writer import convert_without_pandas
+
+        convert_without_pandas()
     try:
         result, summary = _run_with_progress(sc, out, not quiet and sys.stderr.isatty())
     except FolderError as exc:
@@ -515,4 +535,4 @@ def list_controllers() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    program()

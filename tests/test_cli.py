@@ -126,6 +126,30 @@ def test_run_writes_summary(tmp_path):
     assert len(summary["figures"]["tires"]) == 20
 
 
+def test_the_program_runs_without_pandas(tmp_path):
+    """``monorail-sim run`` in its own process writes run.rrd and never imports pandas.
+
+    pyarrow would import it on rerun's first conversion (40 MB of resident memory); click's
+    test runner (``main``, in this process) leaves the process as it is.
+    """
+    import subprocess
+    import sys
+
+    scenario = next(p for p in SCENARIOS if "sec2_4" in p.name)
+    out = tmp_path / "run"
+    argv = ["monorail-sim", "run", str(scenario), "--out", str(out), "--duration", "0.5",
+            "--quiet"]
+    code = ("import atexit, sys\n"
+            "atexit.register(lambda: print('pandas imported:', 'pandas' in sys.modules))\n"
+            f"sys.argv = {argv!r}\n"
+            "from monorail_sim.cli import program\n"
+            "program()\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "pandas imported: False" in proc.stdout
+    assert (out / "run.rrd").stat().st_size > 0
+
+
 def test_bench_prints_the_four_figures(tmp_path):
     import json
 
