@@ -41,6 +41,8 @@ PROJECT_MAX_STEP = 2.0
 # estimate: points closer than 10 % of the radius to the centre of curvature are far off
 # the beam; below this slope Newton takes a plain tangent step instead of dividing by ~0
 PROJECT_MIN_SLOPE = 0.1
+# estimate: point-node distances computed at a time by `_seed` (2 MB of float64 each)
+SEED_BLOCK = 1 << 18
 
 
 class ProjectionError(ValueError):
@@ -313,7 +315,6 @@ class Alignment:
         self.segment_start = np.concatenate(([0.0], np.cumsum(lengths)[:-1]))
         self.segment_start.flags.writeable = False
         self._regions = np.array([p.region for p in pieces], dtype=np.int64)
-        self._tree = None
 
     @classmethod
     def from_segments(cls, segments) -> "Alignment":
@@ -456,13 +457,20 @@ class Alignment:
         return origin + rot[:, :, 1] * y[:, None] + rot[:, :, 2] * z[:, None]
 
     def _seed(self, p: np.ndarray) -> np.ndarray:
-        """Station of the node nearest to each point in plan [m]."""
-        if self._tree is None:
-            from scipy.spatial import cKDTree
+        """Station of the node nearest to each point in plan [m].
 
-            self._tree = cKDTree(np.column_stack([self.table.x, self.table.y]))
-        _, k = self._tree.query(p[:, :2])
-        return self.table.s[k].copy()
+        The squared distance to every node, a block of points at a time: nodes are at most
+        a metre apart (561 on the flagship's 560 m route), and a k-d tree would bring
+        scipy.spatial with scipy.sparse and scipy.special (9 MB of resident memory).
+        """
+        t = self.table
+        k = np.empty(p.shape[0], dtype=np.intp)
+        rows = max(1, SEED_BLOCK // t.x.size)
+        for i in range(0, p.shape[0], rows):
+            dx = p[i:i + rows, 0, None] - t.x
+            dy = p[i:i + rows, 1, None] - t.y
+            k[i:i + rows] = np.argmin(dx * dx + dy * dy, axis=1)
+        return t.s[k]
 
     def project(self, points, s_guess=None, max_iter: int = PROJECT_MAX_ITER):
         """Station and canted-frame offsets of world points.
