@@ -113,6 +113,9 @@ def timed_place(self):
     place(self)
 cosim.CoSimulation._place = timed_place
 sc = scenario.load(sys.argv[1])
+if sc.outputs.rerun:  # as the command does (cli.run)
+    from monorail_sim.run import convert_without_pandas
+    convert_without_pandas()
 _, summary = run_scenario(sc, Path(sys.argv[2]))
 end, cpu = time.perf_counter(), time.process_time()
 simulated = float(sc.settle) + summary["simulated_time_s"]

@@ -34,7 +34,7 @@ def program() -> None:
 
     Unlike :func:`main` called from Python (a notebook, click's test runner), a command may
     then change what the process imports: ``run`` has pyarrow convert without pandas
-    (:func:`~monorail_sim.record.rerun_writer.convert_without_pandas`).
+    (:func:`~monorail_sim.run.convert_without_pandas`).
     """
     main(obj={"own_process": True})
 
@@ -121,7 +121,7 @@ def run(scenario: Path, out: Path | None, duration: float | None, controller: st
     sc = _option(sc, "--duration", "duration", duration)
     out = out if out is not None else Path("runs") / sc.name
     if sc.outputs.rerun and _own_process():  # it ends with the run: pyarrow without pandas
-        from monorail_sim.record.rerun_writer import convert_without_pandas
+        from monorail_sim.run import convert_without_pandas
 
         convert_without_pandas()
     try:

@@ -6,6 +6,7 @@ import contextlib
 import json
 import platform
 import signal
+import sys
 import threading
 import time
 import warnings
@@ -221,6 +222,47 @@ def with_duration(scenario, duration: float):
     with warnings.catch_warnings():  # its design-rule findings were given when it was loaded
         warnings.simplefilter("ignore", ScenarioWarning)
         return override(scenario, {"duration": duration})
+
+
+class _NoPandas:
+    """Import finder that answers ``import pandas`` with ModuleNotFoundError."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name == "pandas":
+            raise ModuleNotFoundError("pandas: left out of this process", name=name)
+        return None
+
+
+def convert_without_pandas() -> bool:
+    """Have pyarrow convert this process's recordings without importing pandas.
+
+    pyarrow imports pandas the first time it converts anything (``pyarrow.array`` asks
+    whether its input is a pandas object), and rerun converts every batch it is given with
+    it: pandas and the ``pyarrow.compute`` it brings are about 40 MB of the flagship run's
+    resident memory. Called before the first conversion, this lets pyarrow find pandas
+    missing, which it asks once a process. For a process that has no other use for pandas
+    (``monorail-sim run``): in this process ``pyarrow.array`` then treats a pandas Series
+    as a plain sequence and nanosecond durations convert to ``datetime.timedelta`` (which
+    refuses those not whole microseconds), until a pyarrow function that needs pandas
+    (``Table.to_pandas``, ``Table.from_pandas``) imports it. ``import pandas`` itself still
+    works.
+
+    Returns
+    -------
+    bool
+        False if pandas was imported already (nothing changes), else True.
+    """
+    if "pandas" in sys.modules:
+        return False
+    import pyarrow as pa
+
+    finder = _NoPandas()
+    sys.meta_path.insert(0, finder)
+    try:
+        pa.array([])
+    finally:
+        sys.meta_path.remove(finder)
+    return True
 
 
 def _recorder(scenario, world, out, opened: list):

@@ -410,23 +410,6 @@ def test_rerun_converts_the_mcap_transforms(run_dir, tmp_path):
     assert {"/tires", "/dampers"} <= {c.entity_path for c in chunks}
 
 
-def test_pyarrow_converts_without_pandas_and_pandas_still_imports():
-    """After convert_without_pandas, pyarrow's conversions leave pandas out; it imports."""
-    import sys
-
-    code = ("import sys\nimport numpy as np\nimport pyarrow as pa\n"
-            "from monorail_sim.record.rerun_writer import convert_without_pandas\n"
-            "assert convert_without_pandas()\n"
-            "assert pa.array(np.arange(3.0)).to_pylist() == [0.0, 1.0, 2.0]\n"
-            "assert pa.array(['a']).to_pylist() == ['a']\n"
-            "assert 'pandas' not in sys.modules\n"
-            "import pandas as pd\n"
-            "assert pa.Table.from_pandas(pd.DataFrame({'a': [1.0]})).num_rows == 1\n"
-            "assert not convert_without_pandas()  # imported: nothing to do\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stderr
-
-
 def _stream_rrd(path: Path, result: RunResult, guideway: Guideway, *, compact: bool):
     """Write a result to a .rrd as a run streams it (0.5 s blocks); its recorder."""
     from monorail_sim.record import RerunRecorder

@@ -42,6 +42,21 @@ def test_run_folder_round_trip(tmp_path):
     assert verify.returncode == 0, verify.stderr
 
 
+def test_pyarrow_converts_without_pandas_and_pandas_still_imports():
+    """After convert_without_pandas, pyarrow's conversions leave pandas out; it imports."""
+    code = ("import sys\nimport numpy as np\nimport pyarrow as pa\n"
+            "from monorail_sim.run import convert_without_pandas\n"
+            "assert convert_without_pandas()\n"
+            "assert pa.array(np.arange(3.0)).to_pylist() == [0.0, 1.0, 2.0]\n"
+            "assert pa.array(['a']).to_pylist() == ['a']\n"
+            "assert 'pandas' not in sys.modules\n"
+            "import pandas as pd\n"
+            "assert pa.Table.from_pandas(pd.DataFrame({'a': [1.0]})).num_rows == 1\n"
+            "assert not convert_without_pandas()  # imported: nothing to do\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+
+
 def _start(tmp_path):
     scenario = tmp_path / "long.yaml"
     scenario.write_text(LONG)
@@ -103,3 +118,4 @@ def test_view_screenshot_of_a_killed_runs_mcap_exits_non_zero_saying_it_was_cut(
         + re.escape(". The viewer cannot show a cut or damaged MCAP (it would be empty): "
                     f"view {out / 'run.rrd'} instead (a cut .rrd is repaired)"), last), last
     assert not png.exists()
+

@@ -35,7 +35,6 @@ from __future__ import annotations
 import fnmatch
 import json
 import os
-import sys
 import uuid
 import warnings
 from pathlib import Path
@@ -116,47 +115,6 @@ def _xyzw(quat: np.ndarray) -> np.ndarray:
     return quat[..., [1, 2, 3, 0]]
 
 
-class _NoPandas:
-    """Import finder that answers ``import pandas`` with ModuleNotFoundError."""
-
-    def find_spec(self, name, path=None, target=None):
-        if name == "pandas":
-            raise ModuleNotFoundError("pandas: left out of this process", name=name)
-        return None
-
-
-def convert_without_pandas() -> bool:
-    """Have pyarrow convert this process's recordings without importing pandas.
-
-    pyarrow imports pandas the first time it converts anything (``pyarrow.array`` asks
-    whether its input is a pandas object), and rerun converts every batch it is given with
-    it: pandas and the ``pyarrow.compute`` it brings are about 40 MB of the flagship run's
-    resident memory. Called before the first conversion, this lets pyarrow find pandas
-    missing, which it asks once a process. For a process that has no other use for pandas
-    (``monorail-sim run``): in this process ``pyarrow.array`` then treats a pandas Series
-    as a plain sequence and nanosecond durations convert to ``datetime.timedelta`` (which
-    refuses those not whole microseconds), until a pyarrow function that needs pandas
-    (``Table.to_pandas``, ``Table.from_pandas``) imports it. ``import pandas`` itself still
-    works.
-
-    Returns
-    -------
-    bool
-        False if pandas was imported already (nothing changes), else True.
-    """
-    if "pandas" in sys.modules:
-        return False
-    import pyarrow as pa
-
-    finder = _NoPandas()
-    sys.meta_path.insert(0, finder)
-    try:
-        pa.array([])
-    finally:
-        sys.meta_path.remove(finder)
-    return True
-
-
 def compact(path, *, recording_id: str, default_blueprint) -> None:
     """Rewrite a closed .rrd with each entity's chunks merged (:data:`PROFILE`).
 
@@ -167,7 +125,8 @@ def compact(path, *, recording_id: str, default_blueprint) -> None:
     One entity at a time: the file's manifest says where each entity's chunks lie, only
     those are read, merged and written before the next entity's. A chunk holds one entity,
     so the result is that of merging the whole recording at once, without holding it all
-    (on the flagship, the rewrite raised the resident memory by 57 MiB that way, 21 MiB so).
+    (on the flagship: +21 MiB of resident memory at the peak, where merging the whole
+    recording was +57 MiB).
 
     Parameters
     ----------
