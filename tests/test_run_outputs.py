@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import signal
 import subprocess
@@ -119,3 +120,21 @@ def test_view_screenshot_of_a_killed_runs_mcap_exits_non_zero_saying_it_was_cut(
                     f"view {out / 'run.rrd'} instead (a cut .rrd is repaired)"), last), last
     assert not png.exists()
 
+
+@pytest.mark.slow
+def test_the_flagship_run_peaks_within_400_mb(root, tmp_path):
+    """Issue 12: ``monorail-sim run`` of the flagship, its files written, within 400 MB.
+
+    The peak resident memory as ``/usr/bin/time -f %M`` gives it (kB); 366-374 MB when
+    measured.
+    """
+    out = tmp_path / "r200"
+    proc = subprocess.Popen([sys.executable, "-m", "monorail_sim.cli", "run",
+                             str(root / "scenarios" / "thesis_sec6_1_r200_blf.yaml"),
+                             "--out", str(out), "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    assert proc.returncode == 0
+    assert json.loads((out / "summary.json").read_text())["status"] == "complete"
+    assert usage.ru_maxrss <= 400_000, f"{usage.ru_maxrss} kB"
