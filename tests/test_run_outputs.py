@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import signal
 import subprocess
@@ -40,6 +41,21 @@ def test_run_folder_round_trip(tmp_path):
     verify = subprocess.run(["rerun", "rrd", "verify", str(tmp_path / "run" / "run.rrd")],
                             capture_output=True, text=True)
     assert verify.returncode == 0, verify.stderr
+
+
+def test_pyarrow_converts_without_pandas_and_pandas_still_imports():
+    """After convert_without_pandas, pyarrow's conversions leave pandas out; it imports."""
+    code = ("import sys\nimport numpy as np\nimport pyarrow as pa\n"
+            "from monorail_sim.run import convert_without_pandas\n"
+            "assert convert_without_pandas()\n"
+            "assert pa.array(np.arange(3.0)).to_pylist() == [0.0, 1.0, 2.0]\n"
+            "assert pa.array(['a']).to_pylist() == ['a']\n"
+            "assert 'pandas' not in sys.modules\n"
+            "import pandas as pd\n"
+            "assert pa.Table.from_pandas(pd.DataFrame({'a': [1.0]})).num_rows == 1\n"
+            "assert not convert_without_pandas()  # imported: nothing to do\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
 
 
 def _start(tmp_path):
@@ -103,3 +119,22 @@ def test_view_screenshot_of_a_killed_runs_mcap_exits_non_zero_saying_it_was_cut(
         + re.escape(". The viewer cannot show a cut or damaged MCAP (it would be empty): "
                     f"view {out / 'run.rrd'} instead (a cut .rrd is repaired)"), last), last
     assert not png.exists()
+
+
+@pytest.mark.slow
+def test_the_flagship_run_peaks_within_400_mb(root, tmp_path):
+    """Issue 12: ``monorail-sim run`` of the flagship, its files written, within 400 MB.
+
+    The peak resident memory as ``/usr/bin/time -f %M`` gives it (kB); 366-374 MB when
+    measured.
+    """
+    out = tmp_path / "r200"
+    proc = subprocess.Popen([sys.executable, "-m", "monorail_sim.cli", "run",
+                             str(root / "scenarios" / "thesis_sec6_1_r200_blf.yaml"),
+                             "--out", str(out), "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    assert proc.returncode == 0
+    assert json.loads((out / "summary.json").read_text())["status"] == "complete"
+    assert usage.ru_maxrss <= 400_000, f"{usage.ru_maxrss} kB"
