@@ -25,8 +25,7 @@ def library() -> ctypes.CDLL:
             "monorail_qlf_step": ([p, p, p], i),
             "monorail_bank_step": ([i, p, p, p, p], None),
             "monorail_bank_output": ([i, p, p, p], None),
-            "monorail_bank_combine": ([i, i, p, p, p, p], None),
-            "monorail_estimator_inputs": ([i, i, i] + [p] * 7 + [i, d, p], None),
+            "monorail_estimator_update": ([p, d, p], None),
         }
         for name, (args, result) in signatures.items():
             f = getattr(lib, name)

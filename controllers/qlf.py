@@ -333,10 +333,21 @@ class QLF(Controller):
     # ---- logging --------------------------------------------------------------------
     def internal_state(self) -> dict[str, float]:
         """Per damper: eight estimates, z_hat, r, clipped samples."""
+        return dict(zip(self._flat_keys, self._logged().tolist(), strict=True))
+
+    def internal_values(self, out: np.ndarray) -> None:
+        """The logged states' values into ``out``, in their names' order.
+
+        The same values as :meth:`internal_state` without building its dictionary (which
+        took 8 us a sample).
+        """
+        out[:] = self._logged()
+
+    def _logged(self) -> np.ndarray:
         log = self._log
         log[:, :8] = self.est
         log[:, 8], log[:, 9], log[:, 10] = self.z, self.r, self.clipped
-        return dict(zip(self._flat_keys, log.ravel().tolist(), strict=True))
+        return log.ravel()
 
     def state_units(self) -> dict[str, str]:
         units = {**ESTIMATES, **OTHER_STATES}

@@ -37,6 +37,7 @@ transitions, the vertical ones stay at 0.007-0.010 m/s RMS throughout (they corr
 
 from __future__ import annotations
 
+import ctypes
 import math
 from dataclasses import dataclass
 
@@ -312,14 +313,15 @@ class BodyMotionEstimator:
     def _bind_kernel(self) -> None:
         """The compiled kernels' operands (``plugins/src/filters.cc``): its arrays."""
         na, nd, r, bank = self.n_channels, self.position.size, self._reading, self._bank
-        self._inputs_args = (na, nd, self._u.size, r.ctypes.data, r[na:].ctypes.data,
-                             r[na + nd:].ctypes.data, self.gravity.ctypes.data,
-                             self._tilt.ctypes.data, self._roll.ctypes.data,
-                             self._last_rate.ctypes.data)
-        self._combine_args = [(nd, self.G.shape[1], self.G.ctypes.data, bank.x.ctypes.data,
-                               bank.C[k].ctypes.data, out.ctypes.data)
-                              for k, out in ((2, self.position), (3, self.velocity),
-                                             (4, self.acceleration))]
+        # one call a sample (monorail_estimator_update): ctypes converts few arguments fast
+        self._sizes = np.array([na, nd, self._u.size, nd, 0], dtype=np.intc)
+        arrays = (r, r[na:], r[na + nd:], self.gravity, self._tilt, self._roll,
+                  self._last_rate, self._u, bank.x, bank.Ad, bank.B, self.G, bank.C,
+                  self.position, self.velocity, self.acceleration)
+        for a in arrays:
+            _pointer(a, a.size)
+        self._arrays = (ctypes.c_void_p * len(arrays))(*(a.ctypes.data for a in arrays))
+        self._update = library().monorail_estimator_update
 
     def reset(self) -> None:
         """Forget the past."""
@@ -340,13 +342,9 @@ class BodyMotionEstimator:
             return
         na, nd, r = self.n_channels, self.position.size, self._reading
         r[:na], r[na:na + nd], r[na + nd:] = a, meas.stroke, meas.stroke_rate
-        lib = library()
-        lib.monorail_estimator_inputs(*self._inputs_args, self._started, self.dt,
-                                      self._u.ctypes.data)
+        self._sizes[4] = self._started
+        self._update(self._sizes.ctypes.data, self.dt, ctypes.addressof(self._arrays))
         self._started = True
-        lib.monorail_bank_step(*self._bank._step_args, self._u.ctypes.data)
-        for args in self._combine_args:
-            lib.monorail_bank_combine(*args)
 
 
 # ---- skyhook ----------------------------------------------------------------------------

@@ -40,8 +40,8 @@ MONORAIL_EXPORT void monorail_bank_output(int n, const double* x, const double* 
 }
 
 // out = G (x c): one filter output of each of ns signals, mapped to nd dampers (G (nd, ns)).
-MONORAIL_EXPORT void monorail_bank_combine(int nd, int ns, const double* G, const double* x,
-                                           const double* c, double* out) {
+static void BankCombine(int nd, int ns, const double* G, const double* x, const double* c,
+                        double* out) {
   for (int d = 0; d < nd; ++d) {
     double acc = 0.0;
     for (int i = 0; i < ns; ++i) {
@@ -56,11 +56,10 @@ MONORAIL_EXPORT void monorail_bank_combine(int nd, int ns, const double* G, cons
 // The estimator's filter inputs (nu of them): the na accelerometer channels less gravity
 // and the tilt of the body roll from the nr strokes, then (nu > na) the stroke-rate
 // increments / dt (0 before the first reading); last_rate updated.
-MONORAIL_EXPORT void monorail_estimator_inputs(int na, int nr, int nu, const double* a,
-                                               const double* stroke, const double* rate,
-                                               const double* gravity, const double* tilt,
-                                               const double* roll, double* last_rate,
-                                               int started, double dt, double* u) {
+static void EstimatorInputs(int na, int nr, int nu, const double* a, const double* stroke,
+                            const double* rate, const double* gravity, const double* tilt,
+                            const double* roll, double* last_rate, int started, double dt,
+                            double* u) {
   double phi = 0.0;
   for (int j = 0; j < nr; ++j) phi += roll[j] * stroke[j];
   for (int j = 0; j < na; ++j) u[j] = a[j] - gravity[j] - tilt[j] * phi;
@@ -69,6 +68,23 @@ MONORAIL_EXPORT void monorail_estimator_inputs(int na, int nr, int nu, const dou
       u[na + j] = started ? (rate[j] - last_rate[j]) / dt : 0.0;
       last_rate[j] = rate[j];
     }
+  }
+}
+
+// One sample of the body-motion estimator (controllers/skyhook.py BodyMotionEstimator
+// .update): its filter inputs, the bank's step, and the position, velocity and
+// acceleration of every damper (outputs 2, 3, 4 of the bank combined by G), in one call.
+// sizes = (na, nr, nu, nd, started); arrays = a, stroke, rate, gravity, tilt, roll,
+// last_rate, u, bank x, Ad, B, G, C (5 outputs x 5 states), position, velocity,
+// acceleration.
+MONORAIL_EXPORT void monorail_estimator_update(const int* sizes, double dt,
+                                               void* const* arrays) {
+  auto a = [&](int k) { return static_cast<double*>(arrays[k]); };
+  int na = sizes[0], nr = sizes[1], nu = sizes[2], nd = sizes[3];
+  EstimatorInputs(na, nr, nu, a(0), a(1), a(2), a(3), a(4), a(5), a(6), sizes[4], dt, a(7));
+  monorail_bank_step(nu, a(8), a(9), a(10), a(7));
+  for (int k = 2; k <= 4; ++k) {
+    BankCombine(nd, nu, a(11), a(8), a(12) + k * kFilterStates, a(13 + k - 2));
   }
 }
 
