@@ -242,6 +242,30 @@ def test_mcap_decodes_with_the_protobuf_runtime(run_dir, protobuf_dir):
     assert tf[0].translation.x == result.poses.pos[10, 0, 0]
 
 
+@pytest.mark.parametrize("t_ns", [0, 7, 999_999_999, 1_000_000_000, 123_456_789_012])
+def test_frame_transforms_on_the_wire_decode_as_the_protobuf_message(t_ns):
+    """The hand-written wire bytes decode to the message the protobuf API builds, zeros,
+    negative zeros and whole seconds included."""
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+
+    from monorail_sim.record import foxglove_scene
+
+    bodies = names.body_names()
+    rng = np.random.default_rng(3)
+    pos, quat = rng.normal(size=(len(bodies), 3)), rng.normal(size=(len(bodies), 4))
+    pos[0], quat[1, 2] = 0.0, -0.0
+    want = FrameTransforms()
+    sec, nsec = divmod(t_ns, 1_000_000_000)
+    for body, p, q in zip(bodies, pos.tolist(), quat.tolist()):
+        tr = want.transforms.add(parent_frame_id="world", child_frame_id=body)
+        tr.timestamp.seconds, tr.timestamp.nanos = sec, nsec
+        tr.translation.x, tr.translation.y, tr.translation.z = p
+        tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z = q
+    got = FrameTransforms.FromString(foxglove_scene.frame_transforms(bodies, t_ns, pos, quat))
+    assert got == want
+    assert [t.rotation.z for t in got.transforms] == quat[:, 3].tolist()
+
+
 def test_read_mcap_decodes_protobuf_from_another_writer(tmp_path):
     """Messages the protobuf runtime wrote (zeros left out) decode through the schema."""
     from mcap.writer import Writer

@@ -17,7 +17,9 @@ import pytest
 from monorail_sim.run import load_run, run_scenario
 from monorail_sim.scenario import loads
 
-LONG = "name: long\nspeed: 15.0\ntrack:\n  segments:\n    - {type: straight, length: 3000}\nsettle: 0.5\n"
+# 200 s of a sampled controller: about 10 s of running (an open-loop run now takes 3)
+LONG = ("name: long\nspeed: 15.0\ntrack:\n  segments:\n    - {type: straight, length: 3000}\n"
+        "settle: 0.5\ncontroller: {name: blf}\n")
 
 
 def test_run_folder_round_trip(tmp_path):

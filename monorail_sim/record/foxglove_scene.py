@@ -6,11 +6,15 @@ which Foxglove draws in its 3D panel and Rerun decodes (transforms) when it open
 
 from __future__ import annotations
 
+import functools
+import struct
+
 import numpy as np
 from foxglove_schemas_protobuf.Color_pb2 import Color
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.LinePrimitive_pb2 import LinePrimitive
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from google.protobuf.descriptor import FieldDescriptor
 from google.protobuf.descriptor_pb2 import FileDescriptorSet
 
 from monorail_sim.record import scene
@@ -100,20 +104,81 @@ def scene_update(guideway, shapes: scene.VehicleShapes, body_names) -> SceneUpda
 def frame_transforms(body_names, t_ns: int, pos: np.ndarray, quat: np.ndarray) -> bytes:
     """Encoded FrameTransforms of all bodies at one time.
 
+    Written on the wire directly (the field numbers checked against Foxglove's schema at
+    import): building the message field by field took 56 us a pose of 23 bodies, a third
+    of the MCAP writer's time. Every double is written, zeros too, which protobuf readers
+    take as the same message (``tests/test_record.py`` decodes it against the message
+    built with the protobuf API).
+
     Parameters
     ----------
     body_names : sequence of str
         Child frame names.
     t_ns : int
-        Time [ns].
+        Time [ns], >= 0.
     pos, quat : numpy.ndarray
         (n_bodies, 3) world positions [m] and (n_bodies, 4) quaternions (w, x, y, z).
     """
-    msg = FrameTransforms()
     sec, nsec = divmod(int(t_ns), 1_000_000_000)
-    for body, p, q in zip(body_names, pos.tolist(), quat.tolist(), strict=True):
-        tr = msg.transforms.add(parent_frame_id=WORLD_FRAME, child_frame_id=body)
-        tr.timestamp.seconds, tr.timestamp.nanos = sec, nsec
-        tr.translation.x, tr.translation.y, tr.translation.z = p
-        tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z = q
-    return msg.SerializeToString()
+    stamp = (b"\x08" + _varint(sec) if sec else b"") + (b"\x10" + _varint(nsec) if nsec else b"")
+    stamp = b"\x0a" + _varint(len(stamp)) + stamp
+    out = []
+    for head, p, q in zip(_frame_heads(tuple(body_names)), pos.tolist(), quat.tolist(),
+                          strict=True):
+        body = stamp + head + _POSE.pack(0x22, 27, 0x09, p[0], 0x11, p[1], 0x19, p[2],
+                                         0x2A, 36, 0x09, q[1], 0x11, q[2], 0x19, q[3],
+                                         0x21, q[0])
+        out.append(b"\x0a" + _varint(len(body)) + body)
+    return b"".join(out)
+
+
+# translation (field 4: x, y, z) and rotation (field 5: x, y, z, w), every double tagged
+_POSE = struct.Struct("<BBBdBdBdBBBdBdBdBd")
+
+
+def _varint(n: int) -> bytes:
+    out = bytearray()
+    while True:
+        byte, n = n & 0x7F, n >> 7
+        if n:
+            out.append(byte | 0x80)
+        else:
+            out.append(byte)
+            return bytes(out)
+
+
+@functools.cache
+def _frame_heads(body_names: tuple[str, ...]) -> tuple[bytes, ...]:
+    """parent_frame_id (field 2) and child_frame_id (field 3) of each body's transform."""
+    parent = WORLD_FRAME.encode()
+    return tuple(b"\x12" + _varint(len(parent)) + parent + b"\x1a" + _varint(len(c)) + c
+                 for c in (b.encode() for b in body_names))
+
+
+def _check_wire_layout() -> None:
+    """The field numbers and types frame_transforms writes, against the schema."""
+    def fields(descriptor):
+        return {f.name: (f.number, f.type) for f in descriptor.fields}
+
+    d, t = FieldDescriptor.TYPE_DOUBLE, FrameTransforms.DESCRIPTOR.fields_by_name["transforms"]
+    tr = t.message_type
+    expected = {
+        FrameTransforms.DESCRIPTOR: {"transforms": (1, FieldDescriptor.TYPE_MESSAGE)},
+        tr: {"timestamp": (1, FieldDescriptor.TYPE_MESSAGE),
+             "parent_frame_id": (2, FieldDescriptor.TYPE_STRING),
+             "child_frame_id": (3, FieldDescriptor.TYPE_STRING),
+             "translation": (4, FieldDescriptor.TYPE_MESSAGE),
+             "rotation": (5, FieldDescriptor.TYPE_MESSAGE)},
+        tr.fields_by_name["timestamp"].message_type: {"seconds": (1, FieldDescriptor.TYPE_INT64),
+                                                      "nanos": (2, FieldDescriptor.TYPE_INT32)},
+        tr.fields_by_name["translation"].message_type: {"x": (1, d), "y": (2, d), "z": (3, d)},
+        tr.fields_by_name["rotation"].message_type: {"x": (1, d), "y": (2, d), "z": (3, d),
+                                                     "w": (4, d)},
+    }
+    for descriptor, want in expected.items():
+        if fields(descriptor) != want:
+            raise RuntimeError(f"foxglove schema {descriptor.full_name} has fields "
+                               f"{fields(descriptor)}, frame_transforms writes {want}")
+
+
+_check_wire_layout()

@@ -204,8 +204,7 @@ class McapRecorder:
             limit = np.iinfo(np.uint64).max
         else:
             limit = to_ns(np.array([max(mark, 0.0)]))[0]
-        rows_t = np.concatenate(self._rows_t) if self._rows_t else np.zeros(0, np.uint64)
-        rows = np.concatenate(self._rows) if self._rows else np.zeros(0, self._row_dtype)
+        rows_t, rows = _joined(self._rows_t, np.uint64), _joined(self._rows, self._row_dtype)
         k = int(np.searchsorted(rows_t, limit, side="right"))
         n_poses = int(np.searchsorted([t for t, _ in self._poses], limit, side="right"))
         if k == 0 and n_poses == 0:
@@ -221,11 +220,12 @@ class McapRecorder:
         row_start = np.arange(k) * self._row_size + np.cumsum(before)[:k]
         pose_start = at * self._row_size + np.concatenate(([0], np.cumsum(pose_size)[:-1]))
         pieces, prev = [], 0
+        raw = rows.view(np.uint8).reshape(k, self._row_size)  # the rows' bytes, not a copy
         for i, (_, record) in zip(at.tolist(), poses, strict=True):
-            pieces.append(rows[prev:i].tobytes())
+            pieces.append(raw[prev:i].data)
             pieces.append(record)
             prev = i
-        pieces.append(rows[prev:].tobytes())
+        pieces.append(raw[prev:].data)
         n_topics = self._row_channels.size
         channels = np.concatenate([np.tile(self._row_channels, k),
                                    np.full(pose_t.size, self._tf or 0, np.int64)])
@@ -277,3 +277,10 @@ class McapRecorder:
     def __exit__(self, exc_type, exc, tb):
         self.close("interrupted" if exc_type else "complete",
                    f"{exc_type.__name__}: {exc}" if exc_type else "")
+
+
+def _joined(parts: list, dtype) -> np.ndarray:
+    """The pending arrays as one (the one itself when there is one: no copy)."""
+    if not parts:
+        return np.zeros(0, dtype)
+    return parts[0] if len(parts) == 1 else np.concatenate(parts)
