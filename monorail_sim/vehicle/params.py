@@ -12,6 +12,7 @@ vehicle axes (ISO 8855: x forward, y left, z up); heights are above the beam top
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -266,8 +267,12 @@ def load_params(path: str | Path | None = None) -> VehicleParams:
     return params_file.load(path, DEFAULT_PATH, parse_params)
 
 
+@functools.lru_cache(maxsize=16)
 def parse_params(text: str, filename: str = "<string>") -> VehicleParams:
     """Parse and validate vehicle parameters from YAML text.
+
+    The same text (and name) gives the same object again without parsing (it is frozen):
+    a run reads its vehicle file for the model and for each recording's 3-D scene.
 
     Parameters
     ----------
