@@ -274,6 +274,7 @@ class CoSimulation:
         self._delta_columns = adr + contact.sensor_block("deflection") * n + np.arange(n)
         self._station_columns = adr + contact.sensor_block("station") * n + np.arange(n)
         self._state_slices = _state_slices(m)
+        self._rollout_state = np.empty((1, 0, 0))  # the rollouts' state rows
         self._max_delta = np.empty(n)  # a tire's radius: the most it can be compressed
         for group, rows in self.tires.slices.items():
             self._max_delta[rows] = getattr(self.params.tires, group).radius
@@ -665,10 +666,16 @@ class CoSimulation:
         spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
         start = np.empty(mujoco.mj_stateSize(m, spec))
         mujoco.mj_getState(m, d, start, spec)
-        state, sens = rollout.rollout(m, d, start, d.ctrl[None, None, :].copy(), nstep=k)
-        state, sens = state[0], sens[0]
+        if self._rollout_state.shape[1] < k:  # grown once to a block, then reused
+            self._rollout_state = np.empty((1, k, start.size))
+        sens = raw_s[:k]  # the rollout writes the sensor rows straight into the raw rows
+        if not sens.flags.c_contiguous:
+            raise RuntimeError("the raw sensor rows must be C-contiguous")
+        state, _ = rollout.rollout(m, d, start, d.ctrl[None, None, :].copy(), nstep=k,
+                                   state=self._rollout_state[:, :k],
+                                   sensordata=sens.reshape(1, k, -1))
+        state = state[0]
         q, p = self._state_slices
-        raw_s[:k] = sens
         raw_p[:k] = state[:, p]
         status = sens[:, self._contact_status]
         delta = sens[:, self._delta_columns]
