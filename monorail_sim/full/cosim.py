@@ -426,7 +426,7 @@ class CoSimulation:
         damper voltages, mj_step2), otherwise it is one mj_step.
         """
         m, d = self.model, self.data
-        if self._steps % self.control.every == 0:  # a sample is due (ControlLoop.due)
+        if self.control.due(self._steps):
             mujoco.mj_step1(m, d)
             self._check_contact()
             self._sample()
@@ -529,7 +529,7 @@ class CoSimulation:
         every = max(1, int(round(0.05 / self.dt)))
         flush = max(1, int(round(flush_every / self.dt)))
         m, d = self.model, self.data
-        # the raw rows of one block (channels.py computes the recorded rows from them)
+        # the raw rows of one block (channels.py gathers the recorded rows from them)
         raw_s = np.empty((flush, m.nsensordata))
         raw_p = np.empty((flush, m.npluginstate))
         raw_c = np.empty((flush, self.control.voltage.size))
