@@ -64,10 +64,15 @@ def register() -> Path:
 
 
 @functools.cache
-def _timer_slot() -> ctypes.c_void_p:
-    """MuJoCo's global ``mjcb_time`` (mujoco.h) in the library the bindings loaded."""
-    library = Path(mujoco.__file__).parent / f"libmujoco.so.{mujoco.mj_versionString()}"
-    return ctypes.c_void_p.in_dll(ctypes.CDLL(str(library)), "mjcb_time")
+def _timer_slot() -> ctypes.c_void_p | None:
+    """MuJoCo's global ``mjcb_time`` (mujoco.h) in the library the bindings loaded, or None
+    where that library is not found by name (the timer then stays as it is)."""
+    folder = Path(mujoco.__file__).parent
+    for library in (folder / f"libmujoco.so.{mujoco.mj_versionString()}",
+                    *sorted(folder.glob("libmujoco*.dylib"))):
+        if library.is_file():
+            return ctypes.c_void_p.in_dll(ctypes.CDLL(str(library)), "mjcb_time")
+    return None
 
 
 @contextlib.contextmanager
@@ -83,6 +88,9 @@ def step_timer_off():
     processes, not threads).
     """
     slot = _timer_slot()
+    if slot is None:
+        yield
+        return
     saved = slot.value
     slot.value = None
     try:
