@@ -158,6 +158,26 @@ void Guideway::PlanePose(int k, double u, double* x, double* y, double* h, doubl
   *sh = std::sin(*h);
 }
 
+void Guideway::AdvancePose(int k, double u0, double u1, double* x, double* y, double* h,
+                           double* ch, double* sh) const {
+  constexpr double kNode = 0.7745966692414834;  // sqrt(3/5)
+  constexpr double kWeight[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+  double h0 = node(3, k), c0 = node(4, k), dc = node(5, k);
+  double half = 0.5 * (u1 - u0), mid = 0.5 * (u0 + u1);
+  double t[3] = {mid - half * kNode, mid, mid + half * kNode};
+  double sx = 0.0, sy = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    double th = h0 + t[i] * (c0 + 0.5 * dc * t[i]);
+    sx += kWeight[i] * std::cos(th);
+    sy += kWeight[i] * std::sin(th);
+  }
+  *x += half * sx;
+  *y += half * sy;
+  *h = h0 + u1 * (c0 + 0.5 * dc * u1);
+  *ch = std::cos(*h);
+  *sh = std::sin(*h);
+}
+
 bool Guideway::FootPoint(double px, double py, double* s, int* k) const {
   int k0 = *k;
   double c0 = node(4, k0);
@@ -191,10 +211,23 @@ bool Guideway::Project(double px, double py, double pz, double s_guess, int k_gu
   int k = Locate(s, s_guess < 0 ? 0 : k_guess);
   bool ok = FootPoint(px, py, &s, &k);
   double x, y, h, ch, sh;
+  // the pose in hand, of interval kp at offset up: on a clothoid Newton's next pose moves
+  // on from it by a short rule (AdvancePose) instead of the interval's whole quadrature
+  int kp = -1;
+  double up = 0.0;
+  auto pose_at = [&](int kk, double u) {
+    if (kk == kp && node(5, kk) != 0.0 && std::fabs(u - up) <= kShortStep) {
+      AdvancePose(kk, up, u, &x, &y, &h, &ch, &sh);
+    } else {
+      PlanePose(kk, u, &x, &y, &h, &ch, &sh);
+    }
+    kp = kk;
+    up = u;
+  };
   for (int it = 0; !ok && it < 30; ++it) {
     k = Locate(s, k);
     double u = s - node(0, k);
-    PlanePose(k, u, &x, &y, &h, &ch, &sh);
+    pose_at(k, u);
     double kap = node(4, k) + node(5, k) * u;
     double dx = px - x, dy = py - y;
     double f = dx * ch + dy * sh;
@@ -217,7 +250,7 @@ bool Guideway::Project(double px, double py, double pz, double s_guess, int k_gu
   }
   k = Locate(s, k);
   double u = s - node(0, k);
-  PlanePose(k, u, &x, &y, &h, &ch, &sh);
+  pose_at(k, u);
   double cant = node(6, k) + node(7, k) * u;
   double dx = px - x, dy = py - y;
   bool level = node(7, k) == 0.0;  // constant cant: the node's cosine and sine

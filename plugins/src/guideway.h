@@ -52,6 +52,12 @@ class Guideway {
   // Plan position x, y [m], heading h and its cosine and sine at offset u into interval k.
   void PlanePose(int k, double u, double* x, double* y, double* h, double* ch,
                  double* sh) const;
+  // The plan pose at offset u1 into clothoid interval k, moved on from the pose (x, y) at
+  // offset u0 by a 3-point Gauss-Legendre rule over [u0, u1]: for |u1 - u0| <= kShortStep
+  // its error is below 1e-18 m at curvatures up to 1/50 m (rule error ~ d^7 kappa^6 / 2e6).
+  void AdvancePose(int k, double u0, double u1, double* x, double* y, double* h, double* ch,
+                   double* sh) const;
+  static constexpr double kShortStep = 0.5;  // [m]
   int Locate(double s, int k) const;
 
   double length() const { return node(0, n_nodes_ - 1); }
