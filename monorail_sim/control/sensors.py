@@ -88,9 +88,8 @@ class Sensors:
             (n_dampers,) damper extension [m] and its rate [m/s].
         """
         if self.noise == "none":  # the true values, copied (a controller may keep them)
-            return Measurements(t=t, accel=np.array(accel, dtype=float).reshape(self.n_accel, 3),
-                                stroke=np.array(stroke, dtype=float),
-                                stroke_rate=np.array(stroke_rate, dtype=float))
+            return Measurements(t, np.array(accel, dtype=float).reshape(self.n_accel, 3),
+                                np.array(stroke, dtype=float), np.array(stroke_rate, dtype=float))
         e = self._noise()
         na = 3 * self.n_accel
         nd = self.n_dampers

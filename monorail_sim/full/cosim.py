@@ -272,6 +272,7 @@ class CoSimulation:
         susp = d.sensordata[first:first + 9 * len(sp.names)].reshape(-1, 9)
         self._susp = {"deflection": susp[:, 0:3], "rate": susp[:, 3:6], "force": susp[:, 6:9]}
         self._delta_columns = adr + contact.sensor_block("deflection") * n + np.arange(n)
+        self._deflections = slice(int(self._delta_columns[0]), int(self._delta_columns[-1]) + 1)
         self._station_columns = adr + contact.sensor_block("station") * n + np.arange(n)
         self._state_slices = _state_slices(m)
         self._rollout_state = np.empty((1, 0, 0))  # the rollouts' state rows
@@ -389,8 +390,7 @@ class CoSimulation:
         """Stop if the contact plugin found a tire off the guideway in this step, or one
         compressed beyond its radius."""
         row = self.data.sensordata
-        if row[self._contact_status] >= 0 or (row.take(self._delta_columns)
-                                              > self._max_delta).any():
+        if row[self._contact_status] >= 0 or (row[self._deflections] > self._max_delta).any():
             raise _Diverged(self._contact_failure(row))
 
     def _contact_failure(self, row: np.ndarray) -> str | None:
