@@ -122,13 +122,12 @@ def frame_transforms(body_names, t_ns: int, pos: np.ndarray, quat: np.ndarray) -
     sec, nsec = divmod(int(t_ns), 1_000_000_000)
     stamp = (b"\x08" + _varint(sec) if sec else b"") + (b"\x10" + _varint(nsec) if nsec else b"")
     stamp = b"\x0a" + _varint(len(stamp)) + stamp
-    out = []
+    out, fixed = [], len(stamp) + _POSE.size
     for head, p, q in zip(_frame_heads(tuple(body_names)), pos.tolist(), quat.tolist(),
                           strict=True):
-        body = stamp + head + _POSE.pack(0x22, 27, 0x09, p[0], 0x11, p[1], 0x19, p[2],
-                                         0x2A, 36, 0x09, q[1], 0x11, q[2], 0x19, q[3],
-                                         0x21, q[0])
-        out.append(b"\x0a" + _varint(len(body)) + body)
+        out += (b"\x0a", _varint(fixed + len(head)), stamp, head,
+                _POSE.pack(0x22, 27, 0x09, p[0], 0x11, p[1], 0x19, p[2], 0x2A, 36, 0x09, q[1],
+                           0x11, q[2], 0x19, q[3], 0x21, q[0]))
     return b"".join(out)
 
 
@@ -136,6 +135,7 @@ def frame_transforms(body_names, t_ns: int, pos: np.ndarray, quat: np.ndarray) -
 _POSE = struct.Struct("<BBBdBdBdBBBdBdBdBd")
 
 
+@functools.lru_cache(maxsize=4096)  # lengths, seconds and the poses' nanoseconds repeat
 def _varint(n: int) -> bytes:
     out = bytearray()
     while True:
