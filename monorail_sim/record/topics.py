@@ -173,6 +173,16 @@ class TopicCodec:
         for name, key in zip(key_names, self._keys, strict=True):
             self.template[name] = np.void(key)
         self._key_names = key_names
+        # cdr with the float64 fields first: the same bytes as two blocks of values (one
+        # cast each), where a field at a time took 420 assignments a block
+        n64 = sum(self.wide)
+        self._blocks = None
+        if self.encoding == "cdr" and self.wide == [True] * n64 + [False] * (len(self.wide) - n64):
+            self._blocks = (np.dtype({"names": ["k_header", "f64", "f32"],
+                                      "formats": ["V4", ("<f8", (n64,)),
+                                                  ("<f4", (len(self.wide) - n64,))],
+                                      "offsets": [0, 4, 4 + 8 * n64], "itemsize": offset}),
+                            np.asarray(self.columns[:n64]), np.asarray(self.columns[n64:]))
 
     @property
     def name(self) -> str:
@@ -225,6 +235,13 @@ class TopicCodec:
         numpy.ndarray
             (n,) structured array; ``.tobytes()`` of one element is one message.
         """
+        if self._blocks is not None:
+            dtype, wide, narrow = self._blocks
+            out = np.empty(rows.shape[0], dtype)
+            out["k_header"] = np.void(CDR_LE)
+            out["f64"] = rows[:, wide]
+            out["f32"] = rows[:, narrow]
+            return out.view(self.dtype)
         out = np.repeat(self.template, rows.shape[0])
         for i, col in enumerate(self.columns):
             out[f"v{i}"] = rows[:, col]
