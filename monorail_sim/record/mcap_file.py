@@ -240,7 +240,8 @@ class BlockWriter:
 
 
 def message_records(channel: int, log_times: np.ndarray, payloads: np.ndarray,
-                    sequence: np.ndarray | None = None) -> np.ndarray:
+                    sequence: np.ndarray | None = None, out: np.ndarray | None = None
+                    ) -> np.ndarray:
     """Message records of one channel with fixed-size payloads.
 
     Parameters
@@ -253,6 +254,9 @@ def message_records(channel: int, log_times: np.ndarray, payloads: np.ndarray,
         (n,) structured array of encoded messages, all of one size.
     sequence : numpy.ndarray, optional
         (n,) sequence numbers; default 0.
+    out : numpy.ndarray, optional
+        (n,) records (fields ``h`` and ``p``) to write into, e.g. a field of a larger
+        record: no copy of them.
 
     Returns
     -------
@@ -260,8 +264,8 @@ def message_records(channel: int, log_times: np.ndarray, payloads: np.ndarray,
         (n,) records; ``.tobytes()`` is the byte block of the n messages.
     """
     n, size = payloads.shape[0], payloads.dtype.itemsize
-    dtype = np.dtype([("h", HEADER_DTYPE), ("p", payloads.dtype)])
-    out = np.empty(n, dtype)
+    if out is None:
+        out = np.empty(n, np.dtype([("h", HEADER_DTYPE), ("p", payloads.dtype)]))
     h = out["h"]
     h["op"] = Opcode.MESSAGE
     h["length"] = 22 + size

@@ -151,9 +151,9 @@ class McapRecorder:
         t_ns = to_ns(time)
         self._check_order("samples", time)
         rows = np.empty(time.size, self._row_dtype)
-        for j, codec in enumerate(self._codecs):
-            rec = message_records(int(self._row_channels[j]), t_ns, codec.encode(data))
-            rows[f"r{j}"] = rec
+        for j, codec in enumerate(self._codecs):  # each topic's records into their field
+            message_records(int(self._row_channels[j]), t_ns, codec.encode(data),
+                            out=rows[f"r{j}"])
         self._n_rows += time.size
         self._rows_t.append(t_ns)
         self._rows.append(rows)
