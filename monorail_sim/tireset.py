@@ -64,6 +64,9 @@ class TireSet:
     body, group, side, surface, radius, offset, axis_local : numpy.ndarray
         Per-tire constants: the contact plugin's configuration (:meth:`plugin_config`)
         and the inputs of :func:`monorail_sim.contact.contact_reference`.
+    max_deflection : numpy.ndarray
+        Per tire the deflection past which it is flat to its hub [m] (the wheel's
+        unloaded radius): the contact plugin flags a run that goes past it.
     slices : dict
         Group name -> slice of the arrays.
     models : dict
@@ -82,6 +85,7 @@ class TireSet:
     radius: np.ndarray
     offset: np.ndarray
     axis_local: np.ndarray
+    max_deflection: np.ndarray
     slices: dict
     models: dict
     sigma: dict
@@ -109,7 +113,7 @@ class TireSet:
             cls_ = registry.load(registry.TIRE_MODELS, spec.model)
             models[group] = cls_.from_config(gp, dict(spec.params))
             sigma[group] = (gp.relaxation_length_lateral, gp.relaxation_length_longitudinal)
-            radius = getattr(params.tires, group).radius
+            radius = flat = getattr(params.tires, group).radius
             offset = 0.0
             if group != "running":
                 radius += preload / gp.radial_stiffness
@@ -122,7 +126,7 @@ class TireSet:
                     side = 1.0 if tire.endswith("L") or tire[-2] == "L" else -1.0
                     surface = SURFACES.index(f"{_SURFACE_PREFIX[group]}_{'L' if side > 0 else 'R'}")
                     rows.append((names.wheel(bogie, tire), body, _GROUP_CODE[group], side,
-                                 surface, radius, offset, model.jnt_axis[jnt].copy()))
+                                 surface, radius, offset, model.jnt_axis[jnt].copy(), flat))
             slices[group] = slice(start, len(rows))
         cols = list(zip(*rows))
         return cls(
@@ -134,6 +138,7 @@ class TireSet:
             radius=np.array(cols[5], dtype=float),
             offset=np.array(cols[6], dtype=float),
             axis_local=np.ascontiguousarray(np.array(cols[7], dtype=float)),
+            max_deflection=np.array(cols[8], dtype=float),
             slices=slices, models=models, sigma=sigma,
             model_names={g: getattr(tires_spec, g).model for g in GROUPS},
         )
@@ -165,6 +170,7 @@ class TireSet:
             "surface": " ".join(str(int(s)) for s in self.surface),
             "radius_m": config_numbers(self.radius),
             "offset_m": config_numbers(self.offset),
+            "max_deflection_m": config_numbers(self.max_deflection),
             "tangential": "1" if tangential else "0",
         })
         for group in GROUPS:

@@ -256,3 +256,43 @@ def test_guideway_contact_plugin_matches_reference_on_random_states(sim, plugin)
                 np.testing.assert_allclose(block[row, g], getattr(f, key), rtol=1e-9,
                                            atol=1e-9 * scale, err_msg=f"{group} {key}")
         assert block[0].max() > 1e4  # the running tires carry the vehicle
+
+
+@pytest.mark.parametrize("changes, match", [
+    ({"max_deflection_m": None}, "key 'max_deflection_m': missing"),
+    ({"max_deflection_m": "0"}, "key 'max_deflection_m': value 0 is outside"),
+    ({"max_deflection_m": "0.5 0.5"}, "key 'max_deflection_m': expected 20 numbers, got 2"),
+    ({"radius_m": "nan " * 20}, "key 'radius_m': value nan is outside"),
+    ({"wheels": "nowhere"}, "key 'wheels': no body named 'nowhere'"),
+])
+def test_bad_contact_attribute_fails_the_compile_naming_plugin_instance_and_key(sim, changes,
+                                                                               match):
+    import mujoco
+
+    from monorail_sim.vehicle.mjcf import build_mjcf
+
+    config = {**sim.tires.plugin_config(sim.guideway_file), **changes}
+    config = {k: v.strip() for k, v in config.items() if v is not None}
+    with pytest.raises(ValueError, match=f"plugin monorail.guideway_contact, instance "
+                                         f"'guideway', {match}"):
+        mujoco.MjModel.from_xml_string(build_mjcf(sim.params, config))
+
+
+def test_a_tire_past_its_deflection_limit_is_flagged_by_the_plugin(sim):
+    """The status says which tire is compressed beyond its max_deflection_m: n + i."""
+    import mujoco
+
+    from monorail_sim.vehicle.mjcf import build_model
+
+    config = sim.tires.plugin_config(sim.guideway_file)
+    limits = sim.tires.max_deflection.copy()
+    limits[5] = 1e-3  # below tire 5's static deflection
+    config["max_deflection_m"] = " ".join(repr(float(v)) for v in limits)
+    m = build_model(sim.params, config)
+    d = mujoco.MjData(m)
+    d.qpos[:] = sim.data.qpos
+    mujoco.mj_forward(m, d)
+    sensor = m.sensor("guideway")
+    n = sim.tires.n
+    assert d.sensordata[sensor.adr[0] + sensor.dim[0] - 1] == n + 5
+    assert d.sensordata[sensor.adr[0] + contact.sensor_block("deflection") * n + 5] > 1e-3

@@ -272,13 +272,9 @@ class CoSimulation:
         susp = d.sensordata[first:first + 9 * len(sp.names)].reshape(-1, 9)
         self._susp = {"deflection": susp[:, 0:3], "rate": susp[:, 3:6], "force": susp[:, 6:9]}
         self._delta_columns = adr + contact.sensor_block("deflection") * n + np.arange(n)
-        self._deflections = slice(int(self._delta_columns[0]), int(self._delta_columns[-1]) + 1)
         self._station_columns = adr + contact.sensor_block("station") * n + np.arange(n)
         self._state_slices = _state_slices(m)
         self._rollout_state = np.empty((1, 0, 0))  # the rollouts' state rows
-        self._max_delta = np.empty(n)  # a tire's radius: the most it can be compressed
-        for group, rows in self.tires.slices.items():
-            self._max_delta[rows] = getattr(self.params.tires, group).radius
         joints = [self.model.joint(f"{w}/spin").id for w in self.tires.names]
         self._spin_dof = np.array([self.model.jnt_dofadr[j] for j in joints], dtype=np.int64)
         # the drive's sensor (speed, traction force) and state (integral, Newton start)
@@ -388,25 +384,25 @@ class CoSimulation:
     # -- one physics step ---------------------------------------------------------------
     def _check_contact(self) -> None:
         """Stop if the contact plugin found a tire off the guideway in this step, or one
-        compressed beyond its radius."""
+        compressed beyond its radius (its status)."""
         row = self.data.sensordata
-        if row[self._contact_status] >= 0 or (row[self._deflections] > self._max_delta).any():
+        if row[self._contact_status] >= 0:
             raise _Diverged(self._contact_failure(row))
 
     def _contact_failure(self, row: np.ndarray) -> str | None:
-        """Why a step's sensordata row fails the contact checks (a tire off the guideway,
-        or compressed beyond its radius), or None."""
-        status = row[self._contact_status]
-        if status >= 0:
-            i = int(status)
+        """Why a step's sensordata row fails the contact checks (the contact plugin's
+        status: a tire off the guideway, or one compressed beyond its radius), or None."""
+        status, n = row[self._contact_status], self.tires.n
+        if status < 0:
+            return None
+        i = int(status)
+        if i < n:
             return (f"tire {self.tires.names[i]} left the guideway "
                     f"(station {row[self._station_columns[i]] - self.run_in:.3f} m)")
-        delta = row[self._delta_columns]
-        if (delta > self._max_delta).any():  # flat to its hub: not a tire
-            i = int(np.argmax(delta > self._max_delta))
-            return (f"tire {self.tires.names[i]} is compressed by {delta[i]:.4g} m, more "
-                    f"than its radius {self._max_delta[i]:g} m")
-        return None
+        i -= n  # flat to its hub: not a tire
+        return (f"tire {self.tires.names[i]} is compressed by "
+                f"{row[self._delta_columns[i]]:.4g} m, more than its radius "
+                f"{self.tires.max_deflection[i]:g} m")
 
     def _warn_wind(self) -> None:
         """The wind's coverage warning, once per run, from the crosswind plugin's report."""
@@ -678,9 +674,7 @@ class CoSimulation:
         q, p = self._state_slices
         raw_p[:k] = state[:, p]
         status = sens[:, self._contact_status]
-        delta = sens[:, self._delta_columns]
-        bad = (status >= 0) | (delta > self._max_delta).any(axis=1) | ~np.isfinite(state).all(
-            axis=1)
+        bad = (status >= 0) | ~np.isfinite(state).all(axis=1)
         kept = int(np.argmax(bad)) if bad.any() else k
         end = state[kept - 1] if kept else start
         mujoco.mj_setState(m, d, end, spec)

@@ -18,11 +18,12 @@ constexpr char kAttrSide[] = "side";
 constexpr char kAttrSurface[] = "surface";
 constexpr char kAttrRadius[] = "radius_m";
 constexpr char kAttrOffset[] = "offset_m";
+constexpr char kAttrMaxDeflection[] = "max_deflection_m";
 constexpr char kAttrTangential[] = "tangential";
 constexpr const char* kGroups[3] = {"running", "guide", "stabilizing"};
 constexpr const char* kAttributes[] = {
     Guideway::kFileAttribute, Guideway::kStraightAttribute, kAttrWheels, kAttrAxis, kAttrGroup, kAttrSide, kAttrSurface, kAttrRadius,
-    kAttrOffset, kAttrTangential,
+    kAttrOffset, kAttrMaxDeflection, kAttrTangential,
     "running_model", "running_params", "running_relaxation_m",
     "guide_model", "guide_params", "guide_relaxation_m",
     "stabilizing_model", "stabilizing_params", "stabilizing_relaxation_m"};
@@ -49,6 +50,7 @@ std::unique_ptr<GuidewayContact> GuidewayContact::Create(const mjModel* m, int i
   for (double v : c.Numbers(kAttrSurface, n, 0, 5)) g->surface_.push_back(static_cast<int>(v));
   g->radius_ = c.Numbers(kAttrRadius, n, 1e-3, 10.0);
   g->offset_ = c.Numbers(kAttrOffset, n, -10.0, 10.0);
+  g->max_deflection_ = c.Numbers(kAttrMaxDeflection, n, 1e-3, 10.0);
   g->tangential_ = c.Integer(kAttrTangential, 0, 1) == 1;
   for (int k = 0; k < 3; ++k) {
     std::string key = std::string(kGroups[k]) + "_model";
@@ -160,6 +162,7 @@ void GuidewayContact::Compute(const mjModel* m, mjData* d, int instance, int cap
       double an_rate = wa[0] * nrm[0] + wa[1] * nrm[1] + wa[2] * nrm[2] + a[0] * dn[0] +
                        a[1] * dn[1] + a[2] * dn[2];
       double delta = radius_[i] * q - gap;
+      if (delta > max_deflection_[i] && status_ < 0) status_ = n + i;
       double delta_rate = -radius_[i] * an * an_rate / q - gap_rate;
       // direction from the centre to the contact, in the wheel plane
       double rho = gap / q, p[3];

@@ -16,11 +16,13 @@
 // straight level smooth test beam along world x); wheels (body names); spin_axis (3 per tire,
 // wheel-body frame); group (0 running, 1 guide, 2 stabilizing); side (+1 left, -1 right);
 // surface (roughness row); radius_m (unloaded radius plus the preload interference);
-// offset_m (face distance from the centreline); <group>_model, <group>_params,
+// offset_m (face distance from the centreline); max_deflection_m (the deflection past
+// which the tire is flat to its hub: the run has diverged); <group>_model, <group>_params,
 // <group>_relaxation_m ("lateral longitudinal") for group in running, guide, stabilizing;
 // tangential (1: slip forces on, 0: normal forces only).
 // Sensor: kBlocks blocks of n values (quantity-major, see kBlockNames), then a status:
-// -1 all well, else the index of the first tire whose projection failed.
+// -1 all well; i < n: tire i is the first whose projection failed; n + i: tire i is the
+// first compressed beyond its max_deflection_m.
 #ifndef MONORAIL_PLUGINS_GUIDEWAY_CONTACT_H_
 #define MONORAIL_PLUGINS_GUIDEWAY_CONTACT_H_
 
@@ -57,7 +59,7 @@ class GuidewayContact {
   GuidewayContact() = default;
   std::shared_ptr<const Guideway> guideway_;
   std::vector<int> body_, group_, surface_;
-  std::vector<double> axis_, side_, radius_, offset_;
+  std::vector<double> axis_, side_, radius_, offset_, max_deflection_;
   const TireModel* model_[3] = {nullptr, nullptr, nullptr};
   std::vector<double> params_[3];
   double sigma_[3][2] = {{1, 1}, {1, 1}, {1, 1}};
