@@ -202,9 +202,12 @@ def test_sigint_stops_the_run_cleanly(tmp_path):
     import sys
     import time
 
-    scenario = tmp_path / "long.yaml"  # 200 s at 15 m/s: still running when the signal comes
+    # 200 s at 15 m/s of a sampled controller (about 10 s of running; an open-loop run now
+    # takes 3): still running when the signal comes
+    scenario = tmp_path / "long.yaml"
     scenario.write_text("name: long\nspeed: 15.0\ntrack:\n  segments:\n"
-                        "    - {type: straight, length: 3000}\nsettle: 0.5\n")
+                        "    - {type: straight, length: 3000}\nsettle: 0.5\n"
+                        "controller: {name: blf}\n")
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "monorail_sim.cli", "run", str(scenario),
                              "--out", str(out), "--quiet"], stdout=subprocess.PIPE,
