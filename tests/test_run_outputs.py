@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import re
 import signal
 import subprocess
@@ -127,16 +126,25 @@ def test_view_screenshot_of_a_killed_runs_mcap_exits_non_zero_saying_it_was_cut(
 def test_the_flagship_run_peaks_within_400_mb(root, tmp_path):
     """Issue 12: ``monorail-sim run`` of the flagship, its files written, within 400 MB.
 
-    The peak resident memory as ``/usr/bin/time -f %M`` gives it (kB); 366-374 MB when
-    measured.
+    The peak resident memory of the command's own process (VmHWM, what
+    ``/usr/bin/time -f %M`` gives); 366-381 MB when measured. Not the child's
+    ``ru_maxrss``: Linux folds the parent's resident memory into a child's at exec, so a
+    child of a large pytest process reads as large as pytest.
     """
-    out = tmp_path / "r200"
-    proc = subprocess.Popen([sys.executable, "-m", "monorail_sim.cli", "run",
-                             str(root / "scenarios" / "thesis_sec6_1_r200_blf.yaml"),
-                             "--out", str(out), "--quiet"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    _, status, usage = os.wait4(proc.pid, 0)
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    assert proc.returncode == 0
+    out, peak = tmp_path / "r200", tmp_path / "peak"
+    code = ("import sys\n"
+            "from monorail_sim.cli import program\n"
+            "sys.argv = ['monorail-sim', 'run', sys.argv[1], '--out', sys.argv[2], '--quiet']\n"
+            "try:\n"
+            "    program()\n"
+            "finally:\n"
+            "    status = open('/proc/self/status').read()\n"
+            "    line = next(l for l in status.splitlines() if l.startswith('VmHWM:'))\n"
+            "    open(" + repr(str(peak)) + ", 'w').write(line.split()[1])\n")
+    proc = subprocess.run([sys.executable, "-c", code,
+                           str(root / "scenarios" / "thesis_sec6_1_r200_blf.yaml"), str(out)],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    assert proc.returncode == 0, proc.stderr
     assert json.loads((out / "summary.json").read_text())["status"] == "complete"
-    assert usage.ru_maxrss <= 400_000, f"{usage.ru_maxrss} kB"
+    kb = int(peak.read_text())
+    assert kb <= 400_000, f"{kb} kB"
