@@ -229,7 +229,9 @@ void GuidewayContact::Compute(const mjModel* m, mjData* d, int instance, int cap
     out[kBlocks * n] = status_;
     PublishSensor(m, d, sensor_, out, kBlocks * n + 1);
   }
-  if (capability_bit & mjPLUGIN_SENSOR) PublishSensor(m, d, sensor_, out, kBlocks * n + 1);
+  // the sensor call writes nothing: the passive call wrote this step's values, and
+  // nothing writes the plugin's sensordata in between (a second copy of its 501 values was
+  // 1 % of the passive run)
 }
 
 void GuidewayContact::Advance(const mjModel* m, mjData* d, int instance) const {
