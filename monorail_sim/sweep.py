@@ -47,7 +47,7 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 from monorail_sim.folder import locked
 from monorail_sim.progress import clock
 from monorail_sim.scenario import Scenario, ScenarioError, load, override, parse_path
-from monorail_sim.scenario.base import StrictModel, quantity, rule_error
+from monorail_sim.scenario.base import StrictModel, existing_file, quantity, rule_error
 from monorail_sim.scenario.document import read_spec
 from monorail_sim.scenario.errors import format_path
 from monorail_sim.yaml_lines import LineMap
@@ -100,11 +100,7 @@ class SweepSpec(StrictModel):
     @field_validator("base")
     @classmethod
     def _base_exists(cls, path: Path, info: ValidationInfo) -> Path:
-        folder = (info.context or {}).get("base_dir") or Path.cwd()
-        resolved = path if path.is_absolute() else (folder / path).resolve()
-        if not resolved.is_file():
-            raise rule_error(f"file not found: {resolved}")
-        return resolved
+        return existing_file(path, info)
 
     @field_validator("name")
     @classmethod

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import math
 import types
+from pathlib import Path
 from typing import Annotated, Any, Union, get_args, get_origin
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo
 from pydantic_core import PydanticCustomError
 
 # Error type of every check this package makes itself (not pydantic's own).
@@ -69,6 +70,16 @@ def rule_error(message: str, at: tuple[str | int, ...] = ()) -> PydanticCustomEr
         model-level check can point at one field (e.g. ``("sensors", "rate")``).
     """
     return PydanticCustomError(RULE_ERROR, message, {"at": tuple(at)})
+
+
+def existing_file(path: Path, info: ValidationInfo) -> Path:
+    """A file a document names, resolved against the document's folder (the validation
+    context's ``base_dir``, else the working folder); it must exist."""
+    base = (info.context or {}).get("base_dir") or Path.cwd()
+    resolved = (base / path).resolve() if not path.is_absolute() else path
+    if not resolved.is_file():
+        raise rule_error(f"file not found: {resolved}")
+    return resolved
 
 
 def check_finite(value: Any, at: tuple[str | int, ...] = ()) -> None:

@@ -18,7 +18,8 @@ from typing import Any, ClassVar, Literal
 from pydantic import PrivateAttr, ValidationInfo, field_validator, model_validator
 
 from monorail_sim import registry
-from monorail_sim.scenario.base import StrictModel, check_finite, quantity, rule_error
+from monorail_sim.scenario.base import (StrictModel, check_finite, existing_file, quantity,
+                                        rule_error)
 from monorail_sim.scenario.errors import ScenarioWarning, format_path
 from monorail_sim.scenario.road import STAGES, Road
 from monorail_sim.scenario.roughness import RoughnessSpec
@@ -48,15 +49,6 @@ MAX_NAME_BYTES = 255
 MAX_PHYSICS_STEPS = 1_000_000
 # Relative tolerance on "whole multiple" of the physics step (float round-off of 1/rate).
 _MULTIPLE_RTOL = 1e-9
-
-
-def _existing(path: Path, info: ValidationInfo) -> Path:
-    """A file path of the scenario, resolved against the scenario's folder; it must exist."""
-    base = (info.context or {}).get("base_dir") or Path.cwd()
-    resolved = (base / path).resolve() if not path.is_absolute() else path
-    if not resolved.is_file():
-        raise rule_error(f"file not found: {resolved}")
-    return resolved
 
 
 def _check_parameter_file(path: Path, model: str) -> None:
@@ -237,7 +229,7 @@ class WindSpec(StrictModel):
         # imported here: the table reader pulls in numpy, not needed to read a scenario
         from monorail_sim.wind import AeroTableError, load_aero_table
 
-        path = _existing(path, info)
+        path = existing_file(path, info)
         try:
             load_aero_table(path)
         except AeroTableError as exc:
@@ -272,7 +264,7 @@ class DampersSpec(StrictModel):
     @field_validator("params")
     @classmethod
     def _params_read(cls, path: Path, info: ValidationInfo) -> Path:
-        path = _existing(path, info)
+        path = existing_file(path, info)
         try:
             _damper_parameters(path)
         except ValueError as exc:  # ParameterError: file:line key: message
@@ -451,7 +443,7 @@ class Scenario(StrictModel):
     @field_validator("vehicle")
     @classmethod
     def _vehicle_exists(cls, path: Path, info: ValidationInfo) -> Path:
-        return _existing(path, info)
+        return existing_file(path, info)
 
     @field_validator("duration", mode="plain")
     @classmethod

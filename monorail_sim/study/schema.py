@@ -26,7 +26,7 @@ from pydantic import ValidationInfo, field_validator, model_validator
 from pydantic_core import PydanticCustomError
 
 from monorail_sim.scenario import ScenarioError, parse_path
-from monorail_sim.scenario.base import StrictModel, quantity, rule_error
+from monorail_sim.scenario.base import StrictModel, existing_file, quantity, rule_error
 from monorail_sim.yaml_lines import LineMap
 from monorail_sim.scenario.schema import SHIPPED_DAMPER, SHIPPED_VEHICLE, check_file_name
 from monorail_sim.study.parameters import split
@@ -37,14 +37,6 @@ _METRIC = re.compile(r"^([a-z0-9_]+)(?:\[([^\[\]]+)\])?$")
 
 class StudyError(ScenarioError):
     """A study file that cannot be run, located by file, line and field path."""
-
-
-def _file(path: Path, info: ValidationInfo) -> Path:
-    folder = (info.context or {}).get("base_dir") or Path.cwd()
-    resolved = path if path.is_absolute() else (folder / path).resolve()
-    if not resolved.is_file():
-        raise rule_error(f"file not found: {resolved}")
-    return resolved
 
 
 def _check_paths(mapping: dict) -> dict:
@@ -196,7 +188,7 @@ class SensitivitySpec(_Study):
     @field_validator("base")
     @classmethod
     def _base(cls, path: Path | None, info: ValidationInfo) -> Path | None:
-        return None if path is None else _file(path, info)
+        return None if path is None else existing_file(path, info)
 
     @field_validator("fixed", "parameters")
     @classmethod
@@ -259,7 +251,7 @@ class Target(StrictModel):
     @field_validator("scenario")
     @classmethod
     def _scenario(cls, path: Path | None, info: ValidationInfo) -> Path | None:
-        return None if path is None else _file(path, info)
+        return None if path is None else existing_file(path, info)
 
     @field_validator("metric")
     @classmethod
@@ -319,7 +311,7 @@ class CalibrationSpec(_Study):
     @field_validator("vehicle", "damper_params")
     @classmethod
     def _files(cls, path: Path, info: ValidationInfo) -> Path:
-        return _file(path, info)
+        return existing_file(path, info)
 
     @field_validator("output")
     @classmethod
@@ -401,7 +393,7 @@ class TuneSpec(_Study):
     @field_validator("base")
     @classmethod
     def _base(cls, path: Path, info: ValidationInfo) -> Path:
-        return _file(path, info)
+        return existing_file(path, info)
 
     @field_validator("objective")
     @classmethod
