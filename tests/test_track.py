@@ -218,6 +218,52 @@ def test_project_recovers_track_coordinates(segments):
         np.testing.assert_allclose(pz, z, atol=1e-9)
 
 
+def _plugin_project(a, tmp_path, points, s_guess):
+    """The plugin library's projection (Guideway::Project) of world points onto the
+    alignment, through its C API: (N, 4) station, y, z, converged."""
+    import ctypes
+
+    import monorail_plugins
+    from monorail_sim.track import guideway_file, kernels
+
+    path = guideway_file.write(tmp_path / "g.guideway", kernels.pack(a.table), kernels.GX,
+                               kernels.GW, np.zeros((6, 2)), np.zeros((6, 2)), 0.0, a.length)
+    points = np.ascontiguousarray(points, dtype=float)
+    s_guess = np.ascontiguousarray(s_guess, dtype=float)
+    out = np.empty((points.shape[0], 4))
+    c = ctypes.POINTER(ctypes.c_double)
+    status = monorail_plugins.load().monorail_project(
+        str(path).encode(), points.shape[0], points.ctypes.data_as(c),
+        s_guess.ctypes.data_as(c), out.ctypes.data_as(c))
+    assert status == 0
+    return out
+
+
+@pytest.mark.parametrize("segments", [fig29("right", 0.1), compound()], ids=["fig29", "compound"])
+def test_plugin_projection_recovers_track_coordinates(segments, tmp_path):
+    """The plugin's projection inverts the reference's to_world to 1e-10 m: from a step's
+    travel behind (Newton), from a metre off and from the answer itself, at random stations
+    and on the clothoids' tabulated rows (every 0.5 m from a node), their nodes and ends."""
+    a = Alignment.from_segments(segments)
+    s, y, z = _offset_points(a, np.random.default_rng(3), 400)
+    t = a.table
+    clothoid = np.flatnonzero(t.curvature_rate[:-1] != 0.0)
+    rows = np.concatenate([t.s[k] + np.arange(0.0, t.s[k + 1] - t.s[k], 0.5) for k in clothoid])
+    rows = np.concatenate([rows, rows + 1e-9, rows - 1e-9, t.s[clothoid + 1] - 1e-12])
+    rows = rows[(rows > 0.0) & (rows < a.length)]
+    s = np.concatenate([s, rows])
+    rng = np.random.default_rng(5)
+    y = np.concatenate([y, rng.uniform(-1.2, 1.2, rows.size)])
+    z = np.concatenate([z, rng.uniform(-0.8, 1.5, rows.size)])
+    points = a.to_world(s, y, z)
+    for guess in (s - 0.015, s + rng.uniform(-1.0, 1.0, s.size), s):
+        out = _plugin_project(a, tmp_path, points, np.clip(guess, 0.0, a.length))
+        assert out[:, 3].all()
+        np.testing.assert_allclose(out[:, 0], s, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(out[:, 1], y, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(out[:, 2], z, rtol=0, atol=1e-10)
+
+
 def test_project_crosses_segment_joints_from_a_guess():
     a = Alignment.from_segments(compound())
     joints = a.segment_start[1:]

@@ -78,6 +78,7 @@ std::shared_ptr<const Guideway> Guideway::Load(const std::string& path, std::str
     if (!(g->node(0, k) > g->node(0, k - 1))) return fail("stations not increasing");
   }
   g->Trigonometry();
+  g->ClothoidTable();
   return g;
 }
 
@@ -97,6 +98,7 @@ std::shared_ptr<const Guideway> Guideway::Straight(double x0, double length) {
   g->rz_.assign(12, 0.0);
   g->rdz_.assign(12, 0.0);
   g->Trigonometry();
+  g->ClothoidTable();
   return g;
 }
 
@@ -125,7 +127,7 @@ void Guideway::PlanePose(int k, double u, double* x, double* y, double* h, doubl
     // straight or circle: the heading is linear in u and the chord has a closed form,
     // 2 sin(c u / 2) / c along the mean heading h0 + c u / 2 (u itself on a straight);
     // the mean heading's and the end heading's cosine and sine by the angle sum from
-    // the node's, so one sincos serves all (the quadrature below takes 16 calls)
+    // the node's, so one sincos serves all
     double c_h0 = cos_h_[k], s_h0 = sin_h_[k];
     *h = h0 + u * c0;
     if (c0 == 0.0) {
@@ -144,6 +146,19 @@ void Guideway::PlanePose(int k, double u, double* x, double* y, double* h, doubl
     *sh = s_mean * c_half + c_mean * s_half;
     return;
   }
+  // a clothoid: from the tabulated pose at the multiple of kShortStep below u (4 sincos
+  // where the interval's whole quadrature took 9)
+  long j = static_cast<long>(std::floor(u / kShortStep));
+  long rows = table_first_[k + 1] - table_first_[k];
+  if (j < 0) j = 0;
+  if (j > rows - 1) j = rows - 1;
+  *x = table_x_[table_first_[k] + j];
+  *y = table_y_[table_first_[k] + j];
+  AdvancePose(k, j * kShortStep, u, x, y, h, ch, sh);
+}
+
+void Guideway::QuadraturePose(int k, double u, double* x, double* y) const {
+  double h0 = node(3, k), c0 = node(4, k), dc = node(5, k);
   double sx = 0.0, sy = 0.0;
   for (size_t i = 0; i < gx_.size(); ++i) {
     double t = 0.5 * u * (1.0 + gx_[i]);
@@ -153,9 +168,25 @@ void Guideway::PlanePose(int k, double u, double* x, double* y, double* h, doubl
   }
   *x = node(1, k) + 0.5 * u * sx;
   *y = node(2, k) + 0.5 * u * sy;
-  *h = h0 + u * (c0 + 0.5 * dc * u);
-  *ch = std::cos(*h);
-  *sh = std::sin(*h);
+}
+
+void Guideway::ClothoidTable() {
+  // table_first_ has a row per node and one more: rows of node k are
+  // [table_first_[k], table_first_[k + 1]); none for straights, circles and the last node
+  table_first_.assign(static_cast<size_t>(n_nodes_) + 1, 0);
+  for (int k = 0; k < n_nodes_; ++k) {
+    table_first_[k] = static_cast<long>(table_x_.size());
+    if (k == n_nodes_ - 1 || node(5, k) == 0.0) continue;
+    double span = node(0, k + 1) - node(0, k);
+    long rows = static_cast<long>(std::floor(span / kShortStep)) + 1;
+    for (long j = 0; j < rows; ++j) {
+      double x, y;
+      QuadraturePose(k, j * kShortStep, &x, &y);
+      table_x_.push_back(x);
+      table_y_.push_back(y);
+    }
+  }
+  table_first_[n_nodes_] = static_cast<long>(table_x_.size());
 }
 
 void Guideway::AdvancePose(int k, double u0, double u1, double* x, double* y, double* h,
@@ -176,6 +207,18 @@ void Guideway::AdvancePose(int k, double u0, double u1, double* x, double* y, do
   *h = h0 + u1 * (c0 + 0.5 * dc * u1);
   *ch = std::cos(*h);
   *sh = std::sin(*h);
+}
+
+void Guideway::NudgePose(int k, double u0, double du, double* x, double* y, double* h,
+                         double* ch, double* sh) const {
+  double kap = node(4, k) + node(5, k) * (u0 + 0.5 * du);  // the mean curvature over du
+  double c = *ch, s = *sh, dh = kap * du;
+  *x += du * (c - 0.5 * dh * s);  // the chord along the mean heading, to second order
+  *y += du * (s + 0.5 * dh * c);
+  double u = u0 + du;
+  *h = node(3, k) + u * (node(4, k) + 0.5 * node(5, k) * u);
+  *ch = c - dh * s;
+  *sh = s + dh * c;
 }
 
 bool Guideway::FootPoint(double px, double py, double* s, int* k) const {
@@ -216,7 +259,9 @@ bool Guideway::Project(double px, double py, double pz, double s_guess, int k_gu
   int kp = -1;
   double up = 0.0;
   auto pose_at = [&](int kk, double u) {
-    if (kk == kp && node(5, kk) != 0.0 && std::fabs(u - up) <= kShortStep) {
+    if (kk == kp && node(5, kk) != 0.0 && std::fabs(u - up) <= kNudge) {
+      NudgePose(kk, up, u - up, &x, &y, &h, &ch, &sh);
+    } else if (kk == kp && node(5, kk) != 0.0 && std::fabs(u - up) <= kShortStep) {
       AdvancePose(kk, up, u, &x, &y, &h, &ch, &sh);
     } else {
       PlanePose(kk, u, &x, &y, &h, &ch, &sh);
@@ -243,7 +288,9 @@ bool Guideway::Project(double px, double py, double pz, double s_guess, int k_gu
     double s_new = s + step;
     if (!(s_new >= 0.0 && s_new <= s_end)) return false;  // NaN fails too
     s = s_new;
-    if (std::fabs(step) < 1e-11) {
+    // converged: Newton's next step would be below |f''/ (2 f')| step^2, under 1e-16 m
+    // for |step| < kNudge at any curvature and lateral offset of a tire
+    if (std::fabs(step) < kNudge) {
       ok = true;
       break;
     }

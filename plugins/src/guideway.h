@@ -49,7 +49,9 @@ class Guideway {
   bool FootPoint(double px, double py, double* s, int* k) const;
   // Height [m] and slope dz/ds of roughness row `surface` at station s; false outside.
   bool Roughness(int surface, double s, double* h, double* g) const;
-  // Plan position x, y [m], heading h and its cosine and sine at offset u into interval k.
+  // Plan position x, y [m], heading h and its cosine and sine at offset u into interval k:
+  // closed form on straights and circles; on a clothoid moved on (AdvancePose) from the
+  // interval's tabulated pose at the multiple of kShortStep below u (ClothoidTable).
   void PlanePose(int k, double u, double* x, double* y, double* h, double* ch,
                  double* sh) const;
   // The plan pose at offset u1 into clothoid interval k, moved on from the pose (x, y) at
@@ -58,6 +60,11 @@ class Guideway {
   void AdvancePose(int k, double u0, double u1, double* x, double* y, double* h, double* ch,
                    double* sh) const;
   static constexpr double kShortStep = 0.5;  // [m]
+  // The plan pose at offset u0 + du, |du| <= kNudge, from the pose at u0 by the tangent
+  // and the heading's rate (error below kappa du^2 / 2, 1e-16 m at kappa = 1/50 m).
+  void NudgePose(int k, double u0, double du, double* x, double* y, double* h, double* ch,
+                 double* sh) const;
+  static constexpr double kNudge = 1e-7;  // [m]
   int Locate(double s, int k) const;
 
   double length() const { return node(0, n_nodes_ - 1); }
@@ -68,12 +75,18 @@ class Guideway {
   Guideway() = default;
   // The cosine and sine of each node's heading and cant (Trigonometry).
   void Trigonometry();
+  // The plan position at every multiple of kShortStep into each clothoid interval, by the
+  // file's Gauss-Legendre rule over [0, u] (QuadraturePose), the interval's end included.
+  void ClothoidTable();
+  void QuadraturePose(int k, double u, double* x, double* y) const;
   int n_nodes_ = 0;
   int n_surfaces_ = 0;
   long n_rough_ = 0;
   double rough_s0_ = 0, rough_ds_ = 1;
   std::vector<double> nodes_, gx_, gw_, rz_, rdz_;
   std::vector<double> cos_h_, sin_h_, cos_cant_, sin_cant_;
+  std::vector<long> table_first_;          // per node: its first row in table_x_, or -1
+  std::vector<double> table_x_, table_y_;
 };
 
 }  // namespace monorail
