@@ -275,6 +275,9 @@ class CoSimulation:
         self._station_columns = adr + contact.sensor_block("station") * n + np.arange(n)
         self._state_slices = _state_slices(m)
         self._rollout_state = np.empty((1, 0, 0))  # the rollouts' state rows
+        # the kinematics of the states a rollout passed through, for the pose rows (an
+        # MjData of this model costs 2-7 ms: made once, in the set-up)
+        self._pose_data = mujoco.MjData(m)
         joints = [self.model.joint(f"{w}/spin").id for w in self.tires.names]
         self._spin_dof = np.array([self.model.jnt_dofadr[j] for j in joints], dtype=np.int64)
         # the drive's sensor (speed, traction force) and state (integral, Newton start)
@@ -563,7 +566,7 @@ class CoSimulation:
                 stop.recorded = True  # this block's rows are in the buffer already
                 raise stop
 
-        scratch = mujoco.MjData(m)
+        scratch = self._pose_data
 
         def take_pose_of(qpos, time):
             """A pose row of a state the rollout passed through."""
