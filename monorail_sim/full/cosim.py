@@ -216,18 +216,17 @@ class CoSimulation:
 
     def _sample(self) -> None:
         """One controller sample: sensors -> controller -> voltages held until the next."""
-        d = self.data
-        sensors = d.sensordata
+        sensors = self._sensordata
         length, rate = self._lvdt_index  # the LVDTs: the damper actuators' sensors
-        np.subtract(sensors.take(length), self.dampers.installed_length, out=self._stroke)
-        sensors.take(rate, out=self._stroke_rate)
-        accel = sensors.take(self._accel_index).reshape(-1, 3)
+        np.subtract(sensors[length], self.dampers.installed_length, out=self._stroke)
+        self._stroke_rate[:] = sensors[rate]
+        accel = sensors[self._accel_window].reshape(-1, 3)
         try:
             v = self.control.sample(self.time, accel, self._stroke, self._stroke_rate)
         except ControlError as exc:
             raise _Diverged(str(exc)) from None
         # held until the next sample; the plugin clips to [0, v_max] and counts
-        d.ctrl[self.dampers.ctrl] = v
+        self._ctrl[self._ctrl_window] = v
 
     def _roughness_table(self):
         total = self.alignment.length
@@ -316,8 +315,13 @@ class CoSimulation:
 
     def _bind(self) -> None:
         """Indices into MjData's fixed buffers, found once by name."""
-        dm = self.dampers
-        self._lvdt_index = (dm.sensors[:, 0], dm.sensors[:, 1])
+        dm, d = self.dampers, self.data
+        # MjData's buffers are fixed: views made once (making one costs about 0.1 us), and
+        # index runs as slices (a slice is a view, an index array a gather)
+        self._sensordata, self._plugin_state_all, self._ctrl = d.sensordata, d.plugin_state, d.ctrl
+        self._lvdt_index = (_window(dm.sensors[:, 0]), _window(dm.sensors[:, 1]))
+        self._accel_window = _window(self._accel_index)
+        self._ctrl_window = _window(dm.ctrl)
         self.record = Channels(self.model, self.tires.names, self.suspension.names, dm,
                                self.control.states, dict(zip(self.control.states,
                                                              self.control.state_units())),
@@ -388,7 +392,7 @@ class CoSimulation:
     def _check_contact(self) -> None:
         """Stop if the contact plugin found a tire off the guideway in this step, or one
         compressed beyond its radius (its status)."""
-        row = self.data.sensordata
+        row = self._sensordata
         if row[self._contact_status] >= 0:
             raise _Diverged(self._contact_failure(row))
 
@@ -609,8 +613,8 @@ class CoSimulation:
                         raise _Diverged(failure)
                 else:
                     self.step()
-                    raw_s[k] = d.sensordata
-                    raw_p[k] = d.plugin_state
+                    raw_s[k] = self._sensordata
+                    raw_p[k] = self._plugin_state_all
                     raw_c[k] = self.control.voltage
                     raw_k[k] = self.control.values
                     k += 1
@@ -714,6 +718,18 @@ class CoSimulation:
             "voltage_clipped_samples": [
                 int(c) for c in self.data.plugin_state[self.dampers.index("clipped_steps")]],
         }
+
+
+def _window(index: np.ndarray):
+    """An index array as the slice it spans when its entries step on evenly (indexing
+    then gives a view), else the array itself."""
+    index = np.asarray(index, dtype=np.int64)
+    if index.size < 2:
+        return slice(int(index[0]), int(index[0]) + 1) if index.size else index
+    step = int(index[1] - index[0])
+    if step > 0 and np.array_equal(index, index[0] + step * np.arange(index.size)):
+        return slice(int(index[0]), int(index[-1]) + 1, step)
+    return index
 
 
 def _settle_steps(settle: float, dt: float) -> int:
