@@ -75,8 +75,8 @@ class Guideway {
   Guideway() = default;
   // The cosine and sine of each node's heading and cant (Trigonometry).
   void Trigonometry();
-  // The plan position at every multiple of kShortStep into each clothoid interval, by the
-  // file's Gauss-Legendre rule over [0, u] (QuadraturePose), the interval's end included.
+  // The plan position at every multiple of kShortStep from u = 0 up to each clothoid
+  // interval's length, by the file's Gauss-Legendre rule over [0, u] (QuadraturePose).
   void ClothoidTable();
   void QuadraturePose(int k, double u, double* x, double* y) const;
   int n_nodes_ = 0;
@@ -85,7 +85,8 @@ class Guideway {
   double rough_s0_ = 0, rough_ds_ = 1;
   std::vector<double> nodes_, gx_, gw_, rz_, rdz_;
   std::vector<double> cos_h_, sin_h_, cos_cant_, sin_cant_;
-  std::vector<long> table_first_;          // per node: its first row in table_x_, or -1
+  // rows of node k: [table_first_[k], table_first_[k + 1]) (none off a clothoid)
+  std::vector<long> table_first_;
   std::vector<double> table_x_, table_y_;
 };
 
