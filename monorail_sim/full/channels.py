@@ -3,7 +3,7 @@
 Every physics step the loop keeps two raw rows: ``sensordata`` of the step (MuJoCo
 computes the sensors from the step's start state) and ``plugin_state`` after it (the
 dampers' applied voltage and coil power), plus the voltage command and the controller's
-logged states held over the step. :meth:`Channels.rows` gathers a block of them into the
+logged states held over the step. :meth:`Channels.fill` gathers a block of them into the
 recorded rows at once: every column is a sensor's value (the bodies' motion relative to
 the track is the ``monorail.track_motion`` sensor's, see :func:`track_motion_config`),
 the plugin state, the command or the controller's. The columns and where each comes from

@@ -371,8 +371,8 @@ class CoSimulation:
         if self.control.sampled:
             while self.time < -0.5 * self.dt:
                 self.step()
-                if self._steps % check == 0:
-                    self._check_motion(self.motion())
+                if self._steps % check == 0:  # the track-motion sensor, as the blocks below
+                    self._check_motion(self.record.motion(self._sensordata[None, :]))
         else:  # one sample sets the voltages; then MuJoCo settles in blocks
             remaining = _settle_steps(float(self.scenario.settle), self.dt)
             if remaining:
