@@ -282,12 +282,12 @@ def test_a_tire_past_its_deflection_limit_is_flagged_by_the_plugin(sim):
     """The status says which tire is compressed beyond its max_deflection_m: n + i."""
     import mujoco
 
-    from monorail_sim.vehicle.mjcf import build_model
+    from monorail_sim.vehicle.mjcf import build_model, config_numbers
 
     config = sim.tires.plugin_config(sim.guideway_file)
     limits = sim.tires.max_deflection.copy()
     limits[5] = 1e-3  # below tire 5's static deflection
-    config["max_deflection_m"] = " ".join(repr(float(v)) for v in limits)
+    config["max_deflection_m"] = config_numbers(limits)
     m = build_model(sim.params, config)
     d = mujoco.MjData(m)
     d.qpos[:] = sim.data.qpos

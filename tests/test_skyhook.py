@@ -287,7 +287,7 @@ def test_public_docstrings_have_short_summaries():
         members = [obj] + ([m for a, m in vars(obj).items() if not a.startswith("_")
                             and callable(m)] if inspect.isclass(obj) else [])
         for member in members:
-            doc = inspect.getdoc(getattr(member, "py_func", member))
+            doc = inspect.getdoc(member)
             assert doc, f"{name}: no docstring"
             assert len(doc.splitlines()[0]) < 64, f"{name}: summary too long"
             checked += 1

@@ -430,10 +430,9 @@ def test_magic_formula_params_validation():
 
 def _public_callables(module):
     for name, obj in vars(module).items():
-        func = obj
-        if name.startswith("_") or getattr(func, "__module__", None) != module.__name__:
+        if name.startswith("_") or getattr(obj, "__module__", None) != module.__name__:
             continue
-        yield name, func
+        yield name, obj
         if inspect.isclass(obj):
             for attr, member in vars(obj).items():
                 if attr.startswith("_"):
@@ -443,7 +442,7 @@ def _public_callables(module):
                 elif isinstance(member, property):
                     member = member.fget
                 if inspect.isfunction(member) or inspect.isclass(member):
-                    yield f"{name}.{attr}", getattr(member, "py_func", member)
+                    yield f"{name}.{attr}", member
 
 
 def test_public_api_docstrings():
