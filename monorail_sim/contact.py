@@ -28,8 +28,9 @@ P, N, X, Y = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)
 
 #: The ``monorail.guideway_contact`` plugin's sensor: one block of n values (one per tire)
 #: per name, in this order, then one status value (-1; i < n: the first tire that left
-#: the guideway; n + i: the first compressed beyond its ``max_deflection_m``). The one table of its layout (``plugins/src/guideway_contact.h`` writes it;
-#: the loop and the recorded channels read it through :func:`sensor_block`).
+#: the guideway; n + i: the first compressed beyond its ``max_deflection_m``). The one
+#: table of its layout (``plugins/src/guideway_contact.h`` writes it; the loop and the
+#: recorded channels read it through :func:`sensor_block`).
 SENSOR_BLOCKS = (
     "normal_force", "longitudinal_force", "lateral_force", "aligning_moment", "deflection",
     "slip_angle", "slip_ratio", "contact", "station", "deflection_rate", "v_lat", "v_long",
