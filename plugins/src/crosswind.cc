@@ -180,7 +180,7 @@ void Crosswind::Compute(const mjModel* m, mjData* d, int instance, int capabilit
         out_[9] = out_[7];
       }
       const mjtNum* com = d->xipos + 3 * body_;
-      mj_applyFT(m, d, force, moment, com, body_, d->qfrc_passive);
+      ApplyForce(m, d, body_, com, force, moment);
       for (int k = 0; k < 3; ++k) {
         out_[k] = force[k];
         out_[3 + k] = moment[k];

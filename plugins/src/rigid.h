@@ -20,11 +20,25 @@ inline void PointVelocity(const mjModel* m, const mjData* d, int b, const mjtNum
   v[2] = w[5] + w[0] * ay - w[1] * ax;
 }
 
-// The force f [N] acting at world point p on body b, and the moment t [N m] about b's COM:
-// their generalised force is added to d->qfrc_passive.
+// The force f [N] acting at world point p on body b, and the moment t [N m]: their
+// generalised force J_p' f + J_r' t is added to d->qfrc_passive, what mj_applyFT adds.
+// Only the dofs on b's chain to the world are touched: the column of dof j in com-based
+// coordinates is d->cdof[6 j] = [angular, linear at the root's subtree COM c], so dof j
+// takes cdof_j . [t + (p - c) x f, f] (mj_applyFT builds the dense 6 x nv Jacobian and
+// multiplies it: about 4x the work for a wheel's seven dofs out of 38).
 inline void ApplyForce(const mjModel* m, mjData* d, int b, const mjtNum p[3],
                        const mjtNum f[3], const mjtNum t[3]) {
-  mj_applyFT(m, d, f, t, p, b, d->qfrc_passive);
+  while (b > 0 && !m->body_dofnum[b]) b = m->body_parentid[b];  // welded: the parent's dofs
+  if (b <= 0) return;  // the world takes it
+  const mjtNum* c = d->subtree_com + 3 * m->body_rootid[b];
+  mjtNum r[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
+  mjtNum w[6] = {t[0] + r[1] * f[2] - r[2] * f[1], t[1] + r[2] * f[0] - r[0] * f[2],
+                 t[2] + r[0] * f[1] - r[1] * f[0], f[0], f[1], f[2]};
+  for (int j = m->body_dofadr[b] + m->body_dofnum[b] - 1; j >= 0; j = m->dof_parentid[j]) {
+    const mjtNum* s = d->cdof + 6 * j;
+    d->qfrc_passive[j] +=
+        s[0] * w[0] + s[1] * w[1] + s[2] * w[2] + s[3] * w[3] + s[4] * w[4] + s[5] * w[5];
+  }
 }
 
 // The sensor of plugin instance `instance`, or -1.
