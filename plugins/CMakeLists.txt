@@ -45,7 +45,7 @@ file(GLOB PLUGIN_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
 add_library(monorail_plugins SHARED ${PLUGIN_SOURCES})
 target_include_directories(monorail_plugins PRIVATE "${MUJOCO_INCLUDE_DIR}"
                            "${CMAKE_CURRENT_SOURCE_DIR}/src")
-target_compile_options(monorail_plugins PRIVATE -Wall -Wextra -O2 -fno-math-errno)
+target_compile_options(monorail_plugins PRIVATE -Wall -Wextra -O3 -fno-math-errno)
 # libmujoco is already loaded by `import mujoco` when the plugins load; the soname matches
 # it, and the rpath finds it beside the installed package otherwise.
 target_link_libraries(monorail_plugins PRIVATE "${MUJOCO_LIBRARY}")
