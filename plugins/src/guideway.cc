@@ -102,6 +102,19 @@ std::shared_ptr<const Guideway> Guideway::Straight(double x0, double length) {
   return g;
 }
 
+void SmallAngle(double d, double* c, double* s) {
+  if (!(std::fabs(d) <= 0.05)) {
+    *c = std::cos(d);
+    *s = std::sin(d);
+    return;
+  }
+  // Estrin's scheme in q = d^2, three multiplications deep: libm's sincos (its range
+  // reduction) and a Horner chain each cost as much as the rest of a pose
+  double q = d * d, q2 = q * q, q4 = q2 * q2;
+  *c = (1.0 - 0.5 * q) + q2 * (1.0 / 24 - q * (1.0 / 720)) + q4 * (1.0 / 40320);
+  *s = d * ((1.0 - q * (1.0 / 6)) + q2 * (1.0 / 120 - q * (1.0 / 5040)) + q4 * (1.0 / 362880));
+}
+
 int Guideway::Locate(double s, int k) const {
   int m = n_nodes_;
   if (k < 0) k = 0;
@@ -146,14 +159,16 @@ void Guideway::PlanePose(int k, double u, double* x, double* y, double* h, doubl
     *sh = s_mean * c_half + c_mean * s_half;
     return;
   }
-  // a clothoid: from the tabulated pose at the multiple of kShortStep below u (4 sincos
-  // where the interval's whole quadrature took 9)
+  // a clothoid: from the tabulated pose at the multiple of kShortStep below u (small
+  // turns where the interval's whole quadrature took 9 sincos)
   long j = static_cast<long>(std::floor(u / kShortStep));
   long rows = table_first_[k + 1] - table_first_[k];
   if (j < 0) j = 0;
   if (j > rows - 1) j = rows - 1;
   *x = table_x_[table_first_[k] + j];
   *y = table_y_[table_first_[k] + j];
+  *ch = table_c_[table_first_[k] + j];
+  *sh = table_s_[table_first_[k] + j];
   AdvancePose(k, j * kShortStep, u, x, y, h, ch, sh);
 }
 
@@ -182,8 +197,11 @@ void Guideway::ClothoidTable() {
     for (long j = 0; j < rows; ++j) {
       double x, y;
       QuadraturePose(k, j * kShortStep, &x, &y);
+      double u = j * kShortStep, h = node(3, k) + u * (node(4, k) + 0.5 * node(5, k) * u);
       table_x_.push_back(x);
       table_y_.push_back(y);
+      table_c_.push_back(std::cos(h));
+      table_s_.push_back(std::sin(h));
     }
   }
   table_first_[n_nodes_] = static_cast<long>(table_x_.size());
@@ -196,17 +214,22 @@ void Guideway::AdvancePose(int k, double u0, double u1, double* x, double* y, do
   double h0 = node(3, k), c0 = node(4, k), dc = node(5, k);
   double half = 0.5 * (u1 - u0), mid = 0.5 * (u0 + u1);
   double t[3] = {mid - half * kNode, mid, mid + half * kNode};
-  double sx = 0.0, sy = 0.0;
+  // headings as turns from the one at u0, h(t) - h(u0) = (t - u0) (c0 + dc (t + u0) / 2),
+  // small angles whose cosines and sines turn the pose's (SmallAngle: no sincos)
+  double c = *ch, s = *sh, sx = 0.0, sy = 0.0;
   for (int i = 0; i < 3; ++i) {
-    double th = h0 + t[i] * (c0 + 0.5 * dc * t[i]);
-    sx += kWeight[i] * std::cos(th);
-    sy += kWeight[i] * std::sin(th);
+    double cd, sd;
+    SmallAngle((t[i] - u0) * (c0 + 0.5 * dc * (t[i] + u0)), &cd, &sd);
+    sx += kWeight[i] * (c * cd - s * sd);
+    sy += kWeight[i] * (s * cd + c * sd);
   }
   *x += half * sx;
   *y += half * sy;
   *h = h0 + u1 * (c0 + 0.5 * dc * u1);
-  *ch = std::cos(*h);
-  *sh = std::sin(*h);
+  double cd, sd;
+  SmallAngle((u1 - u0) * (c0 + 0.5 * dc * (u1 + u0)), &cd, &sd);
+  *ch = c * cd - s * sd;
+  *sh = s * cd + c * sd;
 }
 
 void Guideway::NudgePose(int k, double u0, double du, double* x, double* y, double* h,

@@ -14,6 +14,11 @@
 
 namespace monorail {
 
+// The cosine and sine of an angle d [rad]: for |d| <= 0.05 (the turn of a clothoid's
+// heading over a table step at radii down to 10 m) by their Taylor series to d^8 and d^9
+// (the first term left out below 3e-20), otherwise std::cos and std::sin.
+void SmallAngle(double d, double* c, double* s);
+
 class Config;
 
 class Guideway {
@@ -54,9 +59,10 @@ class Guideway {
   // interval's tabulated pose at the multiple of kShortStep below u (ClothoidTable).
   void PlanePose(int k, double u, double* x, double* y, double* h, double* ch,
                  double* sh) const;
-  // The plan pose at offset u1 into clothoid interval k, moved on from the pose (x, y) at
-  // offset u0 by a 3-point Gauss-Legendre rule over [u0, u1]: for |u1 - u0| <= kShortStep
-  // its error is below 1e-18 m at curvatures up to 1/50 m (rule error ~ d^7 kappa^6 / 2e6).
+  // The plan pose at offset u1 into clothoid interval k, moved on from the pose (x, y and
+  // the heading's cosine and sine ch, sh) at offset u0 by a 3-point Gauss-Legendre rule
+  // over [u0, u1]: for |u1 - u0| <= kShortStep its error is below 1e-18 m at curvatures up
+  // to 1/50 m (rule error ~ d^7 kappa^6 / 2e6).
   void AdvancePose(int k, double u0, double u1, double* x, double* y, double* h, double* ch,
                    double* sh) const;
   static constexpr double kShortStep = 0.5;  // [m]
@@ -75,7 +81,7 @@ class Guideway {
   Guideway() = default;
   // The cosine and sine of each node's heading and cant (Trigonometry).
   void Trigonometry();
-  // The plan position at every multiple of kShortStep from u = 0 up to each clothoid
+  // The plan pose at every multiple of kShortStep from u = 0 up to each clothoid
   // interval's length, by the file's Gauss-Legendre rule over [0, u] (QuadraturePose).
   void ClothoidTable();
   void QuadraturePose(int k, double u, double* x, double* y) const;
@@ -87,7 +93,7 @@ class Guideway {
   std::vector<double> cos_h_, sin_h_, cos_cant_, sin_cant_;
   // rows of node k: [table_first_[k], table_first_[k + 1]) (none off a clothoid)
   std::vector<long> table_first_;
-  std::vector<double> table_x_, table_y_;
+  std::vector<double> table_x_, table_y_, table_c_, table_s_;  // position, heading cos, sin
 };
 
 }  // namespace monorail
