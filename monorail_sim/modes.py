@@ -6,23 +6,21 @@ scenario's speed, as the discrete map of one co-simulation step, x_{k+1} = A x_k
     x = [dq (38, MuJoCo tangent space of qpos), qvel (38), tire slip states u_lat (20),
          u_long (20), drive integrator (1)]
 
-How the pieces enter: the tire contact (with its slip relaxation), the bushings, the
-crosswind and the drive are MuJoCo engine plugins inside ``mj_step``; the dampers are still
-written by the loop into ``xfrc_applied`` / ``qfrc_applied``, which ``mjd_transitionFD``
-holds fixed. The slip states and the drive integrator are plugin state
-(``mjData.plugin_state``), which ``mjd_transitionFD`` holds fixed too. So the
-linearisation is composed by the chain rule,
+How the pieces enter: every force is MuJoCo's (the tire contact with its slip relaxation,
+the bushings, the crosswind and the drive are engine plugins inside ``mj_step``; the loop
+writes no ``xfrc_applied`` or ``qfrc_applied``), so ``mjd_transitionFD`` differentiates the
+whole model's step in (qpos, qvel). Its state leaves out ``mjData.plugin_state``, which
+holds the tire slip states u_lat, u_long (the first-order relaxation each tire's contact
+plugin advances after the step) and the drive integrator: it holds them at their nominal
+values. The slip states enter by the chain rule,
 
-    A = [[A_mj + B_F dF/dx_mj, dx_mj'/dz], [dz'/dx_mj, dz'/dz]],
+    A = [[A_mj, dx_mj'/dz], [dz'/dx_mj, dz'/dz]],
 
-with A_mj = ``mjd_transitionFD`` at the nominal state (slip states and applied forces held
-at their nominal values), B_F = d(x'_mj)/dF by central differences of ``mj_step`` over the
-applied-force entries the loop writes (the wrench of every body it loads), and dF/dx (those forces as functions of the mechanical state), dx_mj'/dz (the
-mechanical response to the slip states and the drive integrator: the tire forces they
-make inside the plugin) and the rows of the slip and drive states by central differences
-of ``CoSimulation.step`` itself (it leaves the applied forces of the step in MjData).
-``method="step"`` instead differences the whole step map at once; the two agree to
-finite-difference accuracy (a test holds them together).
+with A_mj = ``mjd_transitionFD`` at the nominal state, and the columns of the slip and
+drive states (dx_mj'/dz: the tire forces they make in the step; dz'/dz) and their rows
+(dz'/dx_mj: the slips the step's motion relaxes towards) by central differences of
+``CoSimulation.step``. ``method="step"`` instead differences the whole step map at once;
+the two agree to finite-difference accuracy (a test holds them together).
 
 Every difference restores the whole state between evaluations: MuJoCo's integration state
 (``mj_getState``) and every array and number the loop and its parts keep (slip states,
@@ -257,12 +255,13 @@ def linearize(sim: CoSimulation, method: str = "transition", eps: float = STATE_
     sim : CoSimulation
         A settled co-simulation (after construction: at t = 0); its state is restored.
     method : {"transition", "step"}
-        ``transition``: MuJoCo's ``mjd_transitionFD`` composed with the differences of
-        the loop's forces (module docstring); ``step``: differences of the whole step.
+        ``transition``: MuJoCo's ``mjd_transitionFD`` for the mechanical block, the
+        step's differences for the slip and drive states' rows and columns (module
+        docstring); ``step``: differences of the whole step.
     eps : float
         State step of the central differences [SI units of each state].
     force_eps : float
-        Applied-force step of the central differences [N, N m] (``transition``).
+        Generalised-force step of the central differences of ``B`` [N, N m].
 
     Returns
     -------
@@ -281,21 +280,16 @@ def linearize(sim: CoSimulation, method: str = "transition", eps: float = STATE_
     nv = m.nv
     base = _Snapshot(sim)
     n = 2 * nv + 2 * sim.tires.n + 1
-    # nominal step: next state and the applied forces of the step
+    # the nominal step's next state
     sim.step()
     qpos_ref, rest_ref = d.qpos.copy(), _get(sim)
-    xfrc0, qfrc0 = d.xfrc_applied.copy(), d.qfrc_applied.copy()
-    bodies = np.flatnonzero(np.any(xfrc0 != 0.0, axis=1))
-    dofs = np.flatnonzero(qfrc0 != 0.0)
-    nF = 6 * bodies.size + dofs.size
-
-    def forces():
-        return np.concatenate([d.xfrc_applied[bodies].ravel(), d.qfrc_applied[dofs]])
-
-    A_step = np.empty((n, n))
-    dF = np.empty((nF, n))
+    if d.xfrc_applied.any() or d.qfrc_applied.any():
+        raise RuntimeError("the co-simulation step wrote applied forces: mjd_transitionFD "
+                           "would hold them fixed (module docstring)")
+    nm = 2 * nv
+    A = np.empty((n, n))  # the whole step map, differenced (method "step")
     for j in range(n):
-        cols, fcols = [], []
+        cols = []
         for sign in (1.0, -1.0):
             base.restore(sim)
             dx = np.zeros(n)
@@ -303,51 +297,28 @@ def linearize(sim: CoSimulation, method: str = "transition", eps: float = STATE_
             _perturb(sim, dx)
             sim.step()
             cols.append(_difference(sim, qpos_ref, rest_ref))
-            fcols.append(forces())
-        A_step[:, j] = (cols[0] - cols[1]) / (2 * eps)
-        dF[:, j] = (fcols[0] - fcols[1]) / (2 * eps)
-    nm = 2 * nv
-
-    def held_step(kind: str, index, delta: float) -> np.ndarray:
-        """Next mechanical state with the nominal applied forces plus one change."""
+        A[:, j] = (cols[0] - cols[1]) / (2 * eps)
+    if method == "transition":
+        # MuJoCo's derivative of its step for the mechanical block, the plugin state held;
+        # the slip and drive states' rows and columns stay the step's differences
         base.restore(sim)
-        d.xfrc_applied[:] = xfrc0
-        d.qfrc_applied[:] = qfrc0
-        if kind == "xfrc":
-            d.xfrc_applied[index] += delta
-        else:
-            d.qfrc_applied[index] += delta
+        A_mj = np.zeros((nm + m.na, nm + m.na))
+        mujoco.mjd_transitionFD(m, d, eps, True, A_mj, None, None, None)
+        A[:nm, :nm] = A_mj[:nm, :nm]
+
+    def held_step(index: int, delta: float) -> np.ndarray:
+        """Next mechanical state with a generalised force on one dof."""
+        base.restore(sim)
+        d.qfrc_applied[index] = delta
         mujoco.mj_step(m, d)
+        d.qfrc_applied[index] = 0.0
         dq = np.empty(nv)
         mujoco.mj_differentiatePos(m, dq, 1.0, qpos_ref, d.qpos)
         return np.concatenate([dq, d.qvel - rest_ref[:nv]])
 
-    def column(kind: str, index) -> np.ndarray:
-        return (held_step(kind, index, force_eps)
-                - held_step(kind, index, -force_eps)) / (2 * force_eps)
-
     B = np.zeros((n, nv))
     for k in range(nv):
-        B[:nm, k] = column("qfrc", k)
-    if method == "step":
-        A = A_step
-    else:
-        base.restore(sim)
-        d.xfrc_applied[:] = xfrc0
-        d.qfrc_applied[:] = qfrc0
-        A_mj = np.zeros((nm + m.na, nm + m.na))
-        mujoco.mjd_transitionFD(m, d, eps, True, A_mj, None, None, None)
-        B_F = np.empty((nm, nF))
-        for k in range(nF):
-            if k < 6 * bodies.size:
-                B_F[:, k] = column("xfrc", (bodies[k // 6], k % 6))
-            else:
-                B_F[:, k] = B[:nm, dofs[k - 6 * bodies.size]]
-        # MuJoCo's own step (tire contact and bushings are plugins in it) with the slip
-        # states held, plus the forces the loop still writes; the slip states enter the
-        # mechanical rows, and every state the slip rows, through the step's differences
-        A = A_step.copy()
-        A[:nm, :nm] = A_mj[:nm, :nm] + B_F @ dF[:, :nm]
+        B[:nm, k] = (held_step(k, force_eps) - held_step(k, -force_eps)) / (2 * force_eps)
     base.restore(sim)
     M = np.zeros((nv, nv))
     mujoco.mj_forward(m, d)

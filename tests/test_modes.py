@@ -53,8 +53,9 @@ def instantaneous_slip():
 
 
 def test_transition_fd_composition_equals_the_differenced_step(settled):
-    # A = A_mj + B_F dF/dx (mjd_transitionFD with the loop's force Jacobians) against
-    # central differences of the whole CoSimulation.step
+    # the mechanical block from mjd_transitionFD of the plugin model (slip and drive
+    # states held), their rows and columns from the step, against central differences of
+    # the whole CoSimulation.step
     sim, lin = settled
     step = linearize(sim, "step")
     assert np.abs(lin.A - step.A).max() <= 1e-5 * np.abs(step.A).max()
