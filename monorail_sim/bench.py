@@ -4,7 +4,8 @@
 the plugins and the block recording; no files), MuJoCo's ``mj_step`` of the same model
 from the same settled state (``plugin_step``: the physics with its plugins), and
 ``mj_step`` of the same vehicle with every plugin removed (``bare``: bodies, joints and
-accelerometers): ``overhead_ratio`` = co-simulation / bare, the figure of issue 12, and
+accelerometers), both in one ``mj_step(nstep=n)`` call as the run's rollout steps (no
+Python a step): ``overhead_ratio`` = co-simulation / bare, the figure of issue 12, and
 ``plugin_ratio`` = co-simulation / plugin_step, what the Python loop adds to MuJoCo. All
 three run with MuJoCo's profiling timer off, as a run does (``engine.step_timer_off``).
 """
@@ -44,15 +45,16 @@ class _Best:
 
 @step_timer_off()
 def _time_steps(model, data, n: int, repeats: int) -> _Best:
-    """Best wall and CPU time of n mj_step calls from the data's state, restored each time."""
+    """Best wall and CPU time of n steps in one ``mj_step(nstep=n)`` call (MuJoCo's own
+    loop, as the run's rollout: no Python a step) from the data's state, restored each
+    time."""
     start_state = np.empty(mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_INTEGRATION))
     mujoco.mj_getState(model, data, start_state, mujoco.mjtState.mjSTATE_INTEGRATION)
     best = _Best()
     for _ in range(repeats):
         mujoco.mj_setState(model, data, start_state, mujoco.mjtState.mjSTATE_INTEGRATION)
         with best:
-            for _i in range(n):
-                mujoco.mj_step(model, data)
+            mujoco.mj_step(model, data, nstep=n)
     return best
 
 
