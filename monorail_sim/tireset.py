@@ -22,7 +22,7 @@ from monorail_sim.contact import GUIDE, RUNNING, STABILIZING
 from monorail_sim.tires.base import TireGroupParams
 from monorail_sim.track.roughness import SURFACES
 from monorail_sim.vehicle import names
-from monorail_sim.vehicle.mjcf import config_numbers
+from monorail_sim.vehicle.mjcf import config_numbers, guideway_config
 
 GROUPS = ("running", "guide", "stabilizing")
 _GROUP_CODE = {"running": RUNNING, "guide": GUIDE, "stabilizing": STABILIZING}
@@ -157,11 +157,7 @@ class TireSet:
             Instead of a file: a straight level smooth beam along world x from x0, of a
             length [m] (the committed test scene).
         """
-        if (guideway_file is None) == (straight_beam is None):
-            raise ValueError("give either guideway_file or straight_beam")
-
-        config = ({"guideway_file": str(guideway_file)} if guideway_file is not None
-                  else {"straight_beam_m": config_numbers(straight_beam)})
+        config = guideway_config(guideway_file, straight_beam)
         config.update({
             "wheels": " ".join(self.names),
             "spin_axis": config_numbers(self.axis_local),

@@ -32,7 +32,7 @@ import numpy as np
 from monorail_sim.track.alignment import ProjectionError
 from monorail_sim import contact as contact_sensor
 from monorail_sim.vehicle import names
-from monorail_sim.vehicle.mjcf import TRACK_INSTANCE, config_numbers
+from monorail_sim.vehicle.mjcf import TRACK_INSTANCE, guideway_config
 
 BODIES = (names.CAR_BODY,) + names.BOGIES
 MOTIONS = ("station", "lateral", "vertical", "roll", "pitch", "yaw")
@@ -90,9 +90,7 @@ def track_motion_config(guideway_file=None, straight_beam=None) -> dict[str, str
         The car body and both bogies, and the three floor accelerometers (expressed in
         the track axes at the car body's station).
     """
-    where = ({"guideway_file": str(guideway_file)} if straight_beam is None
-             else {"straight_beam_m": config_numbers(straight_beam)})
-    return {**where, "bodies": " ".join(BODIES),
+    return {**guideway_config(guideway_file, straight_beam), "bodies": " ".join(BODIES),
             "accelerometers": " ".join(f"{names.CAR_BODY}/{a}" for a in names.ACCELEROMETERS)}
 
 

@@ -197,6 +197,23 @@ def config_numbers(values) -> str:
     return " ".join(repr(float(v)) for v in np.ravel(values))
 
 
+def guideway_config(guideway_file=None, straight_beam=None) -> dict[str, str]:
+    """The attributes that give a plugin instance its guideway (``Guideway::Configured``
+    in ``plugins/src/guideway.h``): a guideway file, or a straight level smooth test beam
+    along world x, ``(x0, length)`` [m].
+
+    Raises
+    ------
+    ValueError
+        Unless exactly one of them is given.
+    """
+    if (guideway_file is None) == (straight_beam is None):
+        raise ValueError("give either guideway_file or straight_beam")
+    if guideway_file is not None:
+        return {"guideway_file": str(guideway_file)}
+    return {"straight_beam_m": config_numbers(straight_beam)}
+
+
 def _exact(*values: float) -> str:
     return config_numbers(values)
 
