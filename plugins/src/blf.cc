@@ -40,7 +40,6 @@ void FilterRate(double s, double sd, double eps, double K1, double m1, double m2
 
 inline double Clip(double x, double lo, double hi) { return std::min(std::max(x, lo), hi); }
 
-
 // Returns 0, or -1 if the sizes exceed the kernel's fixed work arrays.
 int BlfStep(int init, int n, int ne, int order, const double* a, const double* S,
             const double* Sd, const double* c, double* est, const double* lo, const double* hi,

@@ -173,11 +173,9 @@ void Guideway::PlanePose(int k, double u, double* x, double* y, double* h, doubl
 }
 
 void Guideway::QuadraturePose(int k, double u, double* x, double* y) const {
-  double h0 = node(3, k), c0 = node(4, k), dc = node(5, k);
   double sx = 0.0, sy = 0.0;
   for (size_t i = 0; i < gx_.size(); ++i) {
-    double t = 0.5 * u * (1.0 + gx_[i]);
-    double th = h0 + t * (c0 + 0.5 * dc * t);
+    double th = Heading(k, 0.5 * u * (1.0 + gx_[i]));
     sx += gw_[i] * std::cos(th);
     sy += gw_[i] * std::sin(th);
   }
@@ -197,7 +195,7 @@ void Guideway::ClothoidTable() {
     for (long j = 0; j < rows; ++j) {
       double x, y;
       QuadraturePose(k, j * kShortStep, &x, &y);
-      double u = j * kShortStep, h = node(3, k) + u * (node(4, k) + 0.5 * node(5, k) * u);
+      double h = Heading(k, j * kShortStep);
       table_x_.push_back(x);
       table_y_.push_back(y);
       table_c_.push_back(std::cos(h));
@@ -211,7 +209,7 @@ void Guideway::AdvancePose(int k, double u0, double u1, double* x, double* y, do
                            double* ch, double* sh) const {
   constexpr double kNode = 0.7745966692414834;  // sqrt(3/5)
   constexpr double kWeight[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
-  double h0 = node(3, k), c0 = node(4, k), dc = node(5, k);
+  double c0 = node(4, k), dc = node(5, k);
   double half = 0.5 * (u1 - u0), mid = 0.5 * (u0 + u1);
   double t[3] = {mid - half * kNode, mid, mid + half * kNode};
   // headings as turns from the one at u0, h(t) - h(u0) = (t - u0) (c0 + dc (t + u0) / 2),
@@ -225,7 +223,7 @@ void Guideway::AdvancePose(int k, double u0, double u1, double* x, double* y, do
   }
   *x += half * sx;
   *y += half * sy;
-  *h = h0 + u1 * (c0 + 0.5 * dc * u1);
+  *h = Heading(k, u1);
   double cd, sd;
   SmallAngle((u1 - u0) * (c0 + 0.5 * dc * (u1 + u0)), &cd, &sd);
   *ch = c * cd - s * sd;
@@ -238,8 +236,7 @@ void Guideway::NudgePose(int k, double u0, double du, double* x, double* y, doub
   double c = *ch, s = *sh, dh = kap * du;
   *x += du * (c - 0.5 * dh * s);  // the chord along the mean heading, to second order
   *y += du * (s + 0.5 * dh * c);
-  double u = u0 + du;
-  *h = node(3, k) + u * (node(4, k) + 0.5 * node(5, k) * u);
+  *h = Heading(k, u0 + du);
   *ch = c - dh * s;
   *sh = s + dh * c;
 }
@@ -357,10 +354,6 @@ bool Guideway::Roughness(int surface, double s, double* h, double* g) const {
        (3 * t2 - 2 * t) * d1;
   return true;
 }
-
-}  // namespace monorail
-
-namespace monorail {
 
 std::shared_ptr<const Guideway> Guideway::Configured(Config* c) {
   bool has_file = c->Has(kFileAttribute), has_straight = c->Has(kStraightAttribute);

@@ -49,6 +49,22 @@ class Guideway {
   // converge or left the route.
   bool Project(double px, double py, double pz, double s_guess, int k_guess,
                double out[kProjection]) const;
+  // The canted track axes at a projection (Project's out): the tangent t = (cos h, sin h,
+  // 0), ey = (-sin h cos c, cos h cos c, sin c) and ez = (sin h sin c, -cos h sin c, cos c),
+  // h the heading, c the cant.
+  static void TrackAxes(const double tr[kProjection], double t[3], double ey[3],
+                        double ez[3]) {
+    double ch = tr[8], sh = tr[9], cc = tr[10], sc = tr[11];
+    t[0] = ch;
+    t[1] = sh;
+    t[2] = 0.0;
+    ey[0] = -sh * cc;
+    ey[1] = ch * cc;
+    ey[2] = sc;
+    ez[0] = sh * sc;
+    ez[1] = -ch * sc;
+    ez[2] = cc;
+  }
   // The foot point of (px, py) in closed form when the interval k of the start s and the
   // foot's lie on one straight or circle: s and k moved there, true; else false (Newton).
   bool FootPoint(double px, double py, double* s, int* k) const;
@@ -76,6 +92,10 @@ class Guideway {
   double length() const { return node(0, n_nodes_ - 1); }
   int n_nodes() const { return n_nodes_; }
   double node(int row, int k) const { return nodes_[row * n_nodes_ + k]; }
+  // The plan heading [rad] at offset u into interval k: h0 + u (c0 + c' u / 2).
+  double Heading(int k, double u) const {
+    return node(3, k) + u * (node(4, k) + 0.5 * node(5, k) * u);
+  }
 
  private:
   Guideway() = default;

@@ -120,12 +120,10 @@ void GuidewayContact::Compute(const mjModel* m, mjData* d, int instance, int cap
         for (int k = 0; k < kStatesPerTire; ++k) nx_state[k] = st[k];
         continue;
       }
-      double s = tr[0], yc = tr[1], zc = tr[2], h = tr[3], kap = tr[4], cant = tr[5],
-             cant_rate = tr[6];
-      double ch = tr[8], sh = tr[9], cc = tr[10], sc = tr[11];
-      double t[3] = {ch, sh, 0.0};
-      double ey[3] = {-sh * cc, ch * cc, sc};
-      double ez[3] = {sh * sc, -ch * sc, cc};
+      double s = tr[0], yc = tr[1], zc = tr[2], kap = tr[4], cant_rate = tr[6];
+      double cc = tr[10], sc = tr[11];  // the cant's cosine and sine
+      double t[3], ey[3], ez[3];
+      Guideway::TrackAxes(tr, t, ey, ez);
       const mjtNum* w = d->cvel + 6 * b;
       double v[3];
       PointVelocity(m, d, b, c, v);

@@ -39,9 +39,10 @@ mjpPlugin Descriptor(int capabilities, mjtStage stage, const char* const (&attri
 // The outputs are computed with the passive forces (mj_passive, velocity stage) and written
 // to d->sensordata there (PublishSensor), so a reader between mj_step1 and mj_step2 sees
 // this step's values. The sensor stage is the acceleration stage, where the sensor call
-// writes the same values again (the contact plugin, with 501 values, leaves them as the
-// passive call wrote them): a velocity-stage plugin sensor would make MuJoCo compute
-// mj_subtreeVel every step (0.5 us of a 13 us step), which none of ours reads.
+// writes the same values again (the contact plugin writes its 501 values straight into
+// sensordata in the passive call and leaves them): a velocity-stage plugin sensor would
+// make MuJoCo compute mj_subtreeVel every step (0.5 us of a 13 us step), which none of
+// ours reads.
 template <class T, size_t N>
 mjpPlugin PassiveSensor(const char* const (&attributes)[N]) {
   return Descriptor<T>(mjPLUGIN_PASSIVE | mjPLUGIN_SENSOR, mjSTAGE_ACC, attributes);

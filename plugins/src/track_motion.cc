@@ -80,8 +80,8 @@ void TrackMotion::Compute(const mjModel* m, mjData* d, int instance, int capabil
     }
     next_[2 * i] = tr[0];
     next_[2 * i + 1] = tr[7];
-    double ch = tr[8], sh = tr[9], cc = tr[10], sc = tr[11];
-    double t[3] = {ch, sh, 0.0}, ey[3] = {-sh * cc, ch * cc, sc}, ez[3] = {sh * sc, -ch * sc, cc};
+    double t[3], ey[3], ez[3];
+    Guideway::TrackAxes(tr, t, ey, ez);
     // rel = T^T R: rel[r][k] = (axis r) . (column k of R); R row-major in xmat
     const mjtNum* R = d->xmat + 9 * b;
     auto rel = [&](const double* axis, int k) {
