@@ -442,10 +442,9 @@ class CoSimulation:
         if self._bad_qacc.number > 0:
             raise _Diverged("MuJoCo reported a bad acceleration")
 
-    def motion(self, qpos: np.ndarray | None = None):
-        """Car body and bogies relative to the track, now (or for rows of qpos)."""
-        rows = self.data.qpos[None, :] if qpos is None else qpos
-        return body_motion(self.alignment, rows, self.record.qpos_adr)
+    def motion(self):
+        """Car body and bogies relative to the track now, with the track axes (numpy)."""
+        return body_motion(self.alignment, self.data.qpos[None, :], self.record.qpos_adr)
 
     def _check_motion(self, mo, raise_now: bool = True) -> int:
         """Index of the first row whose bodies left the guideway or whose bogie is
